@@ -1,0 +1,9 @@
+"""User-facing errors: the CLI prints them as one line and exits with code 2."""
+
+
+class FgDrakeError(Exception):
+    """An error the user can fix (bad scenario, missing file, unknown class). The message names what is wrong."""
+
+
+class ScenarioError(FgDrakeError):
+    """A scenario file that cannot be loaded: the message names the file and the key."""
