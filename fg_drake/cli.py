@@ -13,7 +13,10 @@ from fg_drake.errors import FgDrakeError
 
 # Each module defines register(subparsers) that adds its commands and sets `func` on the parser.
 COMMAND_MODULES: tuple[str, ...] = (
+    "fg_drake.learning.cli",
     "fg_drake.trials.cli",
+    "fg_drake.knowledge.cli",
+    "fg_drake.objects.cli",
 )
 
 

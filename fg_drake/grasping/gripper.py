@@ -2,8 +2,11 @@
 (models/robotiq_2f85/), the grasp sampler, the collision checks and the evaluator's control points share.
 
 Frames (see docs/frames.md):
-- B, the gripper base (`robotiq_2f85_base_link`): sits on the Gen3's `end_effector_link` rotated +pi/2
-  about z, no translation. +z_B points out of the flange (the approach direction).
+- B, the gripper base (`robotiq_2f85_base_link`): welded to the Gen3's `end_effector_link` with no offset
+  and NO rotation. +z_B points out of the flange (the approach direction) and the pads close along x_B. B is
+  Robotiq's own base frame turned -pi/2 about z (Robotiq's fingers move along its y), so welding B unrotated
+  is physically Kinova's mounting (+pi/2 about z of Robotiq's frame): the fingers close across the wrist
+  camera's view, with the camera offset along +y_E.
 - T, the tool frame (`tool_frame`): B translated 0.120 m along +z_B (Kinova's documented tool frame).
 - G, the grasp frame (`grasp_frame`): B translated PAD_CENTER_Z along +z_B, axes parallel to B. Its origin is
   midway between the pad centres. +z_G is the approach axis, +x_G the closing axis (the two pads move along

@@ -1,0 +1,401 @@
+"""Task-agnostic 6-DoF antipodal grasp sampler (TAG) for the Robotiq 2F-85 on a single-view cloud.
+
+Steps (all batched in numpy):
+1. Seeds: rounds of ``num_seeds`` new random points of the target segment (voxel-downsampled), until
+   ``target_candidates`` are collision-free or ``max_rounds`` ran. The closing axis a (+x_G) is the
+   seed's inward normal tilted by a random angle up to ``axis_jitter_deg``.
+2. Opposite contact along a, by the first rule that applies:
+   - seen: the nearest segment point within ``contact_radius`` of the ray whose outward normal lies inside
+     the friction cone about a (a back surface seen on a round object near its silhouette);
+   - inferred: otherwise the far side is unseen. Objects rest on the table and the camera looks down, so
+     the segment is read as a height map: the column under each seen point is solid down to the table.
+     Among the segment points within ``extent_radius`` of the vertical plane through the ray, the ray
+     is inside the column of a point q where its horizontal offset reaches q's, if q is not below the
+     ray there; the contact distance is the largest such ray parameter (the object's visible extent
+     along the axis), and the far surface is taken as the column's vertical wall, so its normal is the
+     horizontal part of a: the axis must tilt less than the friction cone from the horizontal, and that
+     contact's quality is discounted by ``inferred_discount``.
+   The contact distance d must satisfy ``min_contact_distance`` <= d <= MAX_OPENING - ``width_margin``;
+   the opening is d + ``width_margin`` (seen) or min(MAX_OPENING, d + ``inferred_margin``) (inferred: the
+   unseen back may lie further out than the visible extent).
+3. Approach: ``num_approaches`` directions z_G perpendicular to a over the half circle that points down
+   (from below the horizontal the palm would be in the table): the most downward one, and the others
+   evenly spread with a random offset per contact pair.
+4. Pad depth: G is first at the contacts' midpoint; it then slides along z_G to put the pads over the
+   segment points seen between them, no lower than the table clearance allows, and by at most half a
+   pad less ``pad_edge_margin`` (the contacts stay on the pads).
+5. Reject hands that hit the table or the scene cloud (fg_drake.grasping.collision).
+6. Score in [0, 1] (``score`` below), keep the best ``max_candidates``, and ``sample`` returns a
+   farthest-point subset of ``num_grasps`` (N_g) on grasp centre + scaled approach, best candidate first.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+import fpsample
+import numpy as np
+import open3d as o3d
+from scipy.spatial import cKDTree
+
+from fg_drake.errors import FgDrakeError
+from fg_drake.grasping import gripper
+from fg_drake.grasping.candidates import GraspCandidate
+from fg_drake.grasping.collision import SceneCollision, hand_reach, lowest_z
+
+_UP = np.array([0.0, 0.0, 1.0])
+
+
+@dataclass(frozen=True)
+class SamplerConfig:
+    """Sampler parameters (SI units; angles in degrees where the name says so)."""
+
+    num_seeds: int = 150  # seed points per round
+    target_candidates: int = 100  # further rounds of new seeds run until this many are collision-free
+    max_rounds: int = 4  # at most this many rounds
+    num_approaches: int = 8  # approach directions per contact pair, over the downward half circle
+    axis_jitter_deg: float = 10.0  # max tilt of the closing axis from the seed's inward normal
+    friction: float = 0.5  # Coulomb mu; friction cone half-angle atan(mu) = 26.6 deg
+    width_margin: float = 0.010  # opening beyond a seen contact distance (5 mm clearance per pad)
+    inferred_margin: float = 0.020  # opening beyond an inferred contact distance
+    min_contact_distance: float = 0.005  # thinner pairs are noise, not objects
+    contact_radius: float = 0.003  # radius about the axis ray in which a seen opposite point counts
+    extent_radius: float = 0.011  # half-width of the slab for the inferred extent (half a pad width)
+    inferred_discount: float = 0.7  # factor on an inferred far contact's quality (the wall is assumed)
+    pad_edge_margin: float = 0.004  # contacts stay this far inside the pad's ends when G slides
+    table_clearance: float = 0.005  # the hand stays this far above the table
+    collision_voxel: float = 0.0  # voxel size of the scene cloud for the collision test (0: every point)
+    segment_voxel: float = 0.003  # segment voxel size; <= contact_radius, so a ray through it meets a point
+    max_segment_points: int = 2500  # larger segments (after the voxel grid) are randomly subsampled
+    num_grasps: int = 25  # N_g, the farthest-point subset ``sample`` returns
+    max_candidates: int = 1000  # best-scoring collision-free candidates kept before FPS
+    fps_approach_scale: float = 0.05  # m, weight of the approach direction in the FPS distance
+    weight_antipodal: float = 0.6  # score weights (sum to 1)
+    weight_centring: float = 0.3
+    weight_top: float = 0.1
+
+    def __post_init__(self) -> None:
+        weights = self.weight_antipodal + self.weight_centring + self.weight_top
+        if not np.isclose(weights, 1.0):
+            raise FgDrakeError(f"sampler score weights must sum to 1, got {weights}")
+        if min(self.num_seeds, self.num_approaches, self.num_grasps, self.max_rounds) < 1:
+            raise FgDrakeError("sampler num_seeds, num_approaches, num_grasps and max_rounds must be >= 1")
+
+    @property
+    def cone(self) -> float:
+        """Friction cone half-angle (rad)."""
+        return float(np.arctan(self.friction))
+
+
+@dataclass
+class _Pairs:
+    """Contact pairs that passed the width and friction tests (P of them)."""
+
+    seed: np.ndarray  # (P, 3) seen contact
+    axis: np.ndarray  # (P, 3) closing axis, seed -> far contact
+    distance: np.ndarray  # (P,)
+    opening: np.ndarray  # (P,)
+    quality: np.ndarray  # (P,) product of the two contacts' friction-cone qualities
+    inferred: np.ndarray  # (P,) bool
+
+
+@dataclass
+class _Found:
+    """Collision-free candidates as arrays (K of them)."""
+
+    X_WG: np.ndarray  # (K, 4, 4)
+    width: np.ndarray  # (K,)
+    score: np.ndarray  # (K,)
+    contacts: np.ndarray  # (K, 2, 3)
+    inferred: np.ndarray  # (K,) bool
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+
+def _perpendicular(a: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """Random unit vectors perpendicular to the unit rows of ``a``."""
+    r = rng.standard_normal(a.shape)
+    r -= np.sum(r * a, axis=1, keepdims=True) * a
+    return _unit(r)
+
+
+class AntipodalSampler:
+    """Antipodal grasps on one segment of a single-view cloud, collision-checked against the whole scene."""
+
+    def __init__(self, config: SamplerConfig | None = None):
+        self.config = config or SamplerConfig()
+
+    def sample(
+        self,
+        segment_points: np.ndarray,
+        segment_normals: np.ndarray,
+        scene_points: np.ndarray,
+        table_z: float,
+        rng: np.random.Generator,
+    ) -> list[GraspCandidate]:
+        """Up to N_g collision-free candidates spread by FPS, sorted by score (an empty list when none)."""
+        candidates = self.sample_all(segment_points, segment_normals, scene_points, table_z, rng)
+        return farthest_subset(candidates, self.config.num_grasps, self.config.fps_approach_scale)
+
+    def sample_all(
+        self,
+        segment_points: np.ndarray,
+        segment_normals: np.ndarray,
+        scene_points: np.ndarray,
+        table_z: float,
+        rng: np.random.Generator,
+    ) -> list[GraspCandidate]:
+        """Every collision-free candidate (at most ``max_candidates``, the best), sorted by score."""
+        cfg = self.config
+        points, normals = _downsampled(*_checked_segment(segment_points, segment_normals), cfg.segment_voxel)
+        if len(points) > cfg.max_segment_points:
+            keep = np.sort(rng.choice(len(points), cfg.max_segment_points, replace=False))
+            points, normals = points[keep], normals[keep]
+        # G stays within half the stroke plus half a pad of the segment, the hand within its reach of G.
+        margin = hand_reach() + gripper.MAX_OPENING / 2 + gripper.PAD_LENGTH / 2
+        region = np.stack([points.min(axis=0) - margin, points.max(axis=0) + margin]) if len(points) else None
+        collision = SceneCollision(scene_points, table_z, cfg.table_clearance, cfg.collision_voxel, region)
+        seed_order = rng.permutation(len(points))[: cfg.num_seeds * cfg.max_rounds]
+        rounds: list[_Found] = []
+        for start in range(0, len(seed_order), cfg.num_seeds):
+            if sum(len(found.score) for found in rounds) >= cfg.target_candidates:
+                break
+            rounds.append(
+                self._round(points, normals, seed_order[start : start + cfg.num_seeds], collision, rng)
+            )
+        if not rounds:
+            return []
+        found = _Found(
+            **{f.name: np.concatenate([getattr(r, f.name) for r in rounds]) for f in fields(_Found)}
+        )
+        order = np.argsort(-found.score, kind="stable")[: cfg.max_candidates]
+        return [
+            GraspCandidate(
+                X_WG=found.X_WG[i],
+                width=float(found.width[i]),
+                score=float(found.score[i]),
+                contacts=found.contacts[i],
+                inferred=bool(found.inferred[i]),
+            )
+            for i in order
+        ]
+
+    def _round(
+        self,
+        points: np.ndarray,
+        normals: np.ndarray,
+        seed_ids: np.ndarray,
+        collision: SceneCollision,
+        rng: np.random.Generator,
+    ) -> _Found:
+        """The collision-free, scored candidates from one batch of seeds (steps 2 to 6, before the cap)."""
+        pairs = self._contact_pairs(points, normals, seed_ids, rng)
+        if len(pairs.seed) == 0:
+            return _Found(
+                np.zeros((0, 4, 4)), np.zeros(0), np.zeros(0), np.zeros((0, 2, 3)), np.zeros(0, bool)
+            )
+        X_WG, pair_ids = self._poses(points, pairs, collision.table_z, rng)
+        free = ~collision.collisions(X_WG, pairs.opening[pair_ids])
+        X_WG, pair_ids = X_WG[free], pair_ids[free]
+        far = pairs.seed + pairs.distance[:, None] * pairs.axis
+        return _Found(
+            X_WG=X_WG,
+            width=pairs.opening[pair_ids],
+            score=self.score(X_WG, pairs.quality[pair_ids], points),
+            contacts=np.stack([pairs.seed, far], axis=1)[pair_ids],
+            inferred=pairs.inferred[pair_ids],
+        )
+
+    def _contact_pairs(
+        self, points: np.ndarray, normals: np.ndarray, seed_ids: np.ndarray, rng: np.random.Generator
+    ) -> _Pairs:
+        """Jittered closing axes at the seeds and their opposite contacts (step 2 of the module doc)."""
+        cfg = self.config
+        seed, inward = points[seed_ids], -normals[seed_ids]
+        jitter = np.radians(cfg.axis_jitter_deg) * rng.uniform(0.0, 1.0, len(seed))
+        axis = _unit(np.cos(jitter)[:, None] * inward + np.sin(jitter)[:, None] * _perpendicular(inward, rng))
+
+        offsets = points[None, :, :] - seed[:, None, :]  # (S, M, 3)
+        t = np.einsum("smj,sj->sm", offsets, axis)
+        perp_sq = np.einsum("smj,smj->sm", offsets, offsets) - t**2
+        cos_far = axis @ normals.T  # (S, M): far outward normal . axis
+        cos_cone = np.cos(cfg.cone)
+        seen_ok = (perp_sq <= cfg.contact_radius**2) & (t >= cfg.min_contact_distance) & (cos_far >= cos_cone)
+        seen_t = np.where(seen_ok, t, np.inf).min(axis=1)
+        far_id = np.where(seen_ok, t, np.inf).argmin(axis=1)
+
+        # Height-map inference: the column under a seen point q is solid, the ray is inside it where its
+        # horizontal offset reaches q's (parameter t_h) while q is not below it; the exit wall is vertical.
+        horizontal = axis * [1.0, 1.0, 0.0]
+        horizontal_sq = np.sum(horizontal**2, axis=1)
+        tilt = np.arccos(np.clip(np.sqrt(horizontal_sq), 0.0, 1.0))  # of the axis from the horizontal plane
+        t_h = np.einsum("smj,sj->sm", offsets, horizontal) / np.maximum(horizontal_sq, 1e-12)[:, None]
+        lateral = np.cross(axis, _UP)
+        lateral /= np.maximum(np.linalg.norm(lateral, axis=1), 1e-12)[
+            :, None
+        ]  # vertical axes: rejected below
+        in_slab = np.abs(np.einsum("smj,sj->sm", offsets, lateral)) <= cfg.extent_radius
+        not_below = offsets[:, :, 2] - t_h * axis[:, 2:3] >= -cfg.contact_radius
+        inferred_t = np.where(in_slab & not_below, t_h, -np.inf).max(axis=1)
+
+        seen = np.isfinite(seen_t)
+        distance = np.where(seen, seen_t, inferred_t)
+        seed_quality = 1.0 - np.arccos(np.clip(np.sum(inward * axis, axis=1), -1, 1)) / cfg.cone
+        far_cos = np.clip(cos_far[np.arange(len(seed)), far_id], -1, 1)
+        far_quality = np.where(
+            seen, 1.0 - np.arccos(far_cos) / cfg.cone, cfg.inferred_discount * (1.0 - tilt / cfg.cone)
+        )
+        ok = (
+            (distance >= cfg.min_contact_distance)
+            & (distance <= gripper.MAX_OPENING - cfg.width_margin)
+            & (seed_quality >= 0)
+            & (far_quality >= 0)
+        )
+        opening = np.where(
+            seen, distance + cfg.width_margin, np.minimum(gripper.MAX_OPENING, distance + cfg.inferred_margin)
+        )
+        return _Pairs(
+            seed[ok], axis[ok], distance[ok], opening[ok], (seed_quality * far_quality)[ok], ~seen[ok]
+        )
+
+    def _poses(
+        self, points: np.ndarray, pairs: _Pairs, table_z: float, rng: np.random.Generator
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """X_WG (K, 4, 4) for every pair and approach, and each pose's pair index (steps 3 and 4)."""
+        cfg = self.config
+        P, n = len(pairs.seed), cfg.num_approaches
+        x = pairs.axis
+        down = -_UP - (x @ -_UP)[:, None] * x
+        sideways = np.cross(x, [1.0, 0.0, 0.0])
+        sideways = np.where(
+            np.linalg.norm(sideways, axis=1, keepdims=True) < 1e-6, np.cross(x, [0.0, 1.0, 0.0]), sideways
+        )
+        u = np.where(np.linalg.norm(down, axis=1, keepdims=True) < 1e-6, sideways, down)
+        u = _unit(u)
+        v = np.cross(x, u)
+        # Angle from the most downward approach u: u itself (best for low objects on the table), the
+        # others spread evenly over the half circle with a random offset per pair.
+        steps = np.arange(n)[None, :] + (np.arange(n)[None, :] > 0) * rng.uniform(0.0, 1.0, (P, 1))
+        phi = np.mod(np.pi * steps / n + np.pi / 2, np.pi) - np.pi / 2  # (P, n), in [-pi/2, pi/2)
+        z = np.cos(phi)[..., None] * u[:, None, :] + np.sin(phi)[..., None] * v[:, None, :]  # (P, n, 3)
+        y = np.cross(z, x[:, None, :])
+        center = pairs.seed + 0.5 * pairs.distance[:, None] * x
+        X_WG = np.zeros((P, n, 4, 4))
+        X_WG[..., :3, 0] = x[:, None, :]
+        X_WG[..., :3, 1] = y
+        X_WG[..., :3, 2] = z
+        X_WG[..., :3, 3] = center[:, None, :]
+        X_WG[..., 3, 3] = 1.0
+        X_WG, pair_ids = X_WG.reshape(-1, 4, 4), np.repeat(np.arange(P), n)
+        shift = self._pad_shift(points, center, pairs.distance, x, u, v, phi).reshape(-1)
+        # Slide no lower than the table allows (a hand that then still hits the table is rejected later).
+        room = lowest_z(X_WG, pairs.opening[pair_ids]) - (table_z + cfg.table_clearance)
+        descent = np.maximum(-X_WG[:, 2, 2], 1e-9)
+        limit = gripper.PAD_LENGTH / 2 - cfg.pad_edge_margin
+        shift = np.clip(np.minimum(shift, room / descent), -limit, limit)
+        X_WG[:, :3, 3] += shift[:, None] * X_WG[:, :3, 2]
+        return X_WG, pair_ids
+
+    def _pad_shift(
+        self,
+        points: np.ndarray,
+        center: np.ndarray,
+        distance: np.ndarray,
+        x: np.ndarray,
+        u: np.ndarray,
+        v: np.ndarray,
+        phi: np.ndarray,
+    ) -> np.ndarray:
+        """(P, n) slide of G along z_G that puts the pads over the points seen between them (step 4), before
+        the limits (contacts on the pads, hand above the table) that ``_poses`` applies.
+
+        With z_G = cos(phi) u + sin(phi) v and v = x u, y_G = z_G x x_G = sin(phi) u - cos(phi) v, so the
+        local coordinates of every neighbour follow from its u and v components for all approaches at once.
+        """
+        cfg = self.config
+        half_pad = gripper.PAD_LENGTH / 2
+        # The centres' neighbours each have the seed (distance 0), so no pair's group is empty.
+        reach = np.sqrt((distance / 2) ** 2 + (gripper.PAD_WIDTH / 2) ** 2 + (2 * half_pad) ** 2)
+        neighbours = cKDTree(points).query_ball_point(center, reach, return_sorted=False)
+        counts = np.fromiter((len(nb) for nb in neighbours), dtype=np.int64, count=len(neighbours))
+        pair_ids = np.repeat(np.arange(len(center)), counts)
+        offsets = (
+            points[np.concatenate([np.asarray(nb, dtype=np.int64) for nb in neighbours])] - center[pair_ids]
+        )
+        local_x = np.abs(np.einsum("ej,ej->e", offsets, x[pair_ids]))
+        along_u = np.einsum("ej,ej->e", offsets, u[pair_ids])[:, None]
+        along_v = np.einsum("ej,ej->e", offsets, v[pair_ids])[:, None]
+        cos, sin = np.cos(phi)[pair_ids], np.sin(phi)[pair_ids]
+        local_z = cos * along_u + sin * along_v
+        local_y = np.abs(sin * along_u - cos * along_v)
+        between = (
+            (local_x <= distance[pair_ids] / 2 + cfg.contact_radius)[:, None]
+            & (local_y <= gripper.PAD_WIDTH / 2)
+            & (np.abs(local_z) <= 2 * half_pad)
+        )
+        # Per pair and approach, the span of local z between the pads; the seed itself sits at z = 0.
+        starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
+        z_lo = np.minimum(np.minimum.reduceat(np.where(between, local_z, np.inf), starts, axis=0), 0.0)
+        z_hi = np.maximum(np.maximum.reduceat(np.where(between, local_z, -np.inf), starts, axis=0), 0.0)
+        lo, hi = z_lo + half_pad, z_hi - half_pad
+        return np.where(lo <= hi, np.clip(0.0, lo, hi), (z_lo + z_hi) / 2)
+
+    def score(self, X_WG: np.ndarray, quality: np.ndarray, points: np.ndarray) -> np.ndarray:
+        """Stability score in [0, 1]: w_a antipodal + w_c centring + w_t top.
+
+        - antipodal: the contact-pair quality, the product over both contacts of 1 - angle/atan(mu), where
+          angle is between the contact normal and the closing axis (an inferred contact: its assumed
+          vertical wall's normal, times ``inferred_discount``);
+        - centring: 1 - (distance of the segment's bounding-box centre from G's origin across the pads,
+          i.e. in the y_G z_G plane) / (half the box diagonal), clipped at 0: an off-centre mass twists
+          in the pads;
+        - top: max(0, -z_G . z_W), approaching from above is easier for the arm to reach.
+        """
+        cfg = self.config
+        lower, upper = points.min(axis=0), points.max(axis=0)
+        mass_center, scale = (lower + upper) / 2, max(np.linalg.norm(upper - lower) / 2, 1e-3)
+        offset = mass_center - X_WG[:, :3, 3]
+        across = np.hypot(
+            np.einsum("kj,kj->k", offset, X_WG[:, :3, 1]), np.einsum("kj,kj->k", offset, X_WG[:, :3, 2])
+        )
+        centring = np.clip(1.0 - across / scale, 0.0, 1.0)
+        top = np.clip(-X_WG[:, 2, 2], 0.0, 1.0)
+        antipodal = np.clip(quality, 0.0, 1.0)
+        return cfg.weight_antipodal * antipodal + cfg.weight_centring * centring + cfg.weight_top * top
+
+
+def _checked_segment(points: np.ndarray, normals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The segment as float arrays with unit normals; a shape mismatch is the caller's error."""
+    points = np.asarray(points, dtype=float).reshape(-1, 3)
+    normals = np.asarray(normals, dtype=float).reshape(-1, 3)
+    if points.shape != normals.shape:
+        raise FgDrakeError(f"segment has {len(points)} points but {len(normals)} normals")
+    norms = np.linalg.norm(normals, axis=1)
+    good = norms > 1e-9
+    return points[good], normals[good] / norms[good, None]
+
+
+def _downsampled(points: np.ndarray, normals: np.ndarray, voxel: float) -> tuple[np.ndarray, np.ndarray]:
+    """Points and normals averaged on a voxel grid (open3d), the normals renormalised."""
+    if voxel <= 0 or len(points) == 0:
+        return points, normals
+    pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
+    pcd.normals = o3d.utility.Vector3dVector(normals)
+    coarse = pcd.voxel_down_sample(voxel)
+    coarse_normals = np.asarray(coarse.normals)
+    good = np.linalg.norm(coarse_normals, axis=1) > 1e-6
+    return np.asarray(coarse.points)[good], _unit(coarse_normals[good])
+
+
+def farthest_subset(
+    candidates: list[GraspCandidate], count: int, approach_scale: float
+) -> list[GraspCandidate]:
+    """``count`` candidates spread by FPS on (centre, approach_scale * approach), starting from the first
+    (best) one, returned sorted by score; all of them when there are no more than ``count``."""
+    if len(candidates) <= count:
+        return list(candidates)
+    features = np.array([np.concatenate([c.position, approach_scale * c.approach]) for c in candidates])
+    chosen = np.sort(fpsample.fps_sampling(features, count, start_idx=0))
+    return sorted((candidates[i] for i in chosen), key=lambda c: -c.score)

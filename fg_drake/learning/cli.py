@@ -1,0 +1,103 @@
+"""`fg-drake train` and `fg-drake evaluate`: one method on one setting and fold, or every run at once."""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import replace
+from pathlib import Path
+
+from fg_drake.learning.baselines import LEARNED
+from fg_drake.learning.evaluator import ABLATIONS, PRESETS, preset
+from fg_drake.learning.splits import NUM_FOLDS, SETTINGS
+
+DEFAULT_DATASET = Path("data/simtaskgrasp")
+DEFAULT_RUNS = Path("runs")
+
+
+def _add_text_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--dataset", type=Path, default=DEFAULT_DATASET, help="SimTaskGrasp folder (index.json)")
+    parser.add_argument("--encoder", default="minilm", help="text encoder: minilm (default), bert or clip")
+    parser.add_argument("--encoder-path", type=Path, default=None, help="local weights for bert / clip")
+    parser.add_argument("--knowledge", type=Path, default=None, help="knowledge base folder (default: shipped)")
+    parser.add_argument("--text-cache", type=Path, default=None,
+                        help="on-disk text feature cache (default: RUNS/.text_cache)")
+    parser.add_argument("--threads", type=int, default=None, help="torch intra-op threads")
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    train = subparsers.add_parser("train", help="train the evaluator or a baseline on one setting and fold")
+    train.add_argument("--method", choices=LEARNED, default="foundationgrasp")
+    train.add_argument("--setting", choices=SETTINGS, required=True)
+    train.add_argument("--fold", type=int, choices=range(NUM_FOLDS), required=True)
+    train.add_argument("--config", choices=sorted(PRESETS), default="fast", help="evaluator size preset")
+    train.add_argument("--ablation", action="append", choices=sorted(ABLATIONS), default=[],
+                       help="switch off a part or change the fusion (repeatable); the run label gets it")
+    train.add_argument("--epochs", type=int, default=None, help="epochs (default 50)")
+    train.add_argument("--max-samples", type=int, default=None, help="samples per epoch at most (budget)")
+    train.add_argument("--points", type=int, default=None, help="object points per item (default: preset's)")
+    train.add_argument("--batch-size", type=int, default=None)
+    train.add_argument("--workers", type=int, default=0, help="DataLoader worker processes")
+    train.add_argument("--seed", type=int, default=0)
+    train.add_argument("--out", type=Path, default=DEFAULT_RUNS, help="runs folder")
+    train.add_argument("--resume", action="store_true", help="continue from the run's last.pt")
+    _add_text_arguments(train)
+    train.set_defaults(func=_train)
+
+    evaluate = subparsers.add_parser("evaluate", help="mAP tables and plots of every run (and TAG)")
+    evaluate.add_argument("--runs", type=Path, default=DEFAULT_RUNS, help="runs folder written by train")
+    evaluate.add_argument("--settings", nargs="+", choices=SETTINGS, default=list(SETTINGS))
+    evaluate.add_argument("--folds", nargs="+", type=int, choices=range(NUM_FOLDS), default=list(range(NUM_FOLDS)))
+    evaluate.add_argument("--methods", nargs="+", default=None, help="run labels to include (default: all)")
+    evaluate.add_argument("--out", type=Path, default=None, help="output folder (default: RUNS/evaluation)")
+    _add_text_arguments(evaluate)
+    evaluate.set_defaults(func=_evaluate)
+
+
+def _text_setup(args: argparse.Namespace, runs: Path):  # noqa: ANN202 - (features, knowledge, instruction)
+    import torch
+
+    from fg_drake.knowledge.base import KnowledgeBase
+    from fg_drake.knowledge.encoders import EncodingCache, encoder_from_config
+    from fg_drake.knowledge.templates import random_instruction
+    from fg_drake.learning.text_features import TextFeatures
+
+    if args.threads:
+        torch.set_num_threads(args.threads)
+    encoder = encoder_from_config(args.encoder, args.encoder_path)
+    cache = EncodingCache(args.text_cache or runs / ".text_cache")
+    return TextFeatures(encoder, cache), KnowledgeBase(args.knowledge), random_instruction
+
+
+def _train(args: argparse.Namespace) -> int:
+    from fg_drake.learning.evaluate import run_dir
+    from fg_drake.learning.train import TrainConfig, Trainer
+
+    overrides = {} if args.points is None else {"num_points": args.points}
+    config = preset(args.config, tuple(args.ablation), **overrides)
+    train_config = TrainConfig(seed=args.seed, num_workers=args.workers, max_samples_per_epoch=args.max_samples)
+    if args.epochs is not None:
+        train_config = replace(train_config, epochs=args.epochs)
+    if args.batch_size is not None:
+        train_config = replace(train_config, batch_size=args.batch_size)
+    label = "+".join([args.method, *([] if args.config == "fast" else [args.config]), *args.ablation])
+    features, knowledge, instruction = _text_setup(args, args.out)
+    trainer = Trainer(args.method, label, args.setting, args.fold, args.dataset,
+                      run_dir(args.out, label, args.setting, args.fold), config, train_config, features,
+                      knowledge, instruction)
+    if args.resume and trainer.resume():
+        print(f"resuming {label} {args.setting} fold {args.fold} after epoch {trainer.epoch}")
+    result = trainer.run()
+    last = result.history[-1] if result.history else {}
+    print(f"best checkpoint: {result.best}  last epoch: {last}")
+    return 0
+
+
+def _evaluate(args: argparse.Namespace) -> int:
+    from fg_drake.learning.evaluate import evaluate_all
+
+    features, knowledge, instruction = _text_setup(args, args.runs)
+    out = args.out or args.runs / "evaluation"
+    evaluate_all(args.dataset, args.runs, out, features, knowledge, instruction, tuple(args.settings),
+                 tuple(args.folds), args.methods)
+    print(f"results, map.png and precision-recall plots in {out}")
+    return 0

@@ -1,0 +1,238 @@
+"""The SimTaskGrasp on-disk format: one JSON index, one ``.npz`` shard per object instance, a splits file.
+
+The dataset builder writes it, training and evaluation read it; both go through this module so that a
+missing or corrupt file is reported once, by name, instead of surfacing as a numpy error deep in a loader.
+The layout is documented in docs/dataset.md.
+"""
+
+from __future__ import annotations
+
+import json
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from fg_drake.errors import FgDrakeError
+
+FORMAT_NAME = "simtaskgrasp"
+FORMAT_VERSION = 1
+INDEX_FILE = "index.json"
+SPLITS_FILE = "splits.json"
+SHARD_DIR = "shards"
+UNLABELLED = -1  # label value of a grasp-task pair nobody labelled
+
+
+@dataclass(frozen=True)
+class InstanceRecord:
+    """One line of the index: which object instance, of which class, in which shard (relative path)."""
+
+    class_name: str
+    instance_id: str
+    shard: str
+
+
+@dataclass(frozen=True)
+class DatasetIndex:
+    """The dataset's table of contents: its folder, the task columns every shard uses, and the instances."""
+
+    root: Path
+    tasks: tuple[str, ...]
+    instances: tuple[InstanceRecord, ...]
+
+    @property
+    def classes(self) -> tuple[str, ...]:
+        """Object classes present, sorted."""
+        return tuple(sorted({record.class_name for record in self.instances}))
+
+    def record(self, instance_id: str) -> InstanceRecord:
+        for record in self.instances:
+            if record.instance_id == instance_id:
+                return record
+        raise FgDrakeError(f"instance '{instance_id}' is not in {self.root / INDEX_FILE}")
+
+
+@dataclass
+class InstanceShard:
+    """Everything stored for one object instance, in its object frame O (metres).
+
+    fused_cloud: [N, 3] float32, the multi-view fused cloud. partial_points: [P, 3] float32, the single-view
+    clouds concatenated; partial_offsets: [V + 1] int64, view v is partial_points[offsets[v]:offsets[v+1]].
+    rgb: [K, H, W, 3] uint8 square object crops; intrinsics: [K, 3, 3] of the crops; X_OC: [K, 4, 4] camera
+    poses. X_OG: [G, 4, 4] grasps; widths: [G] opening (m); sampler_scores: [G] the sampler's own score.
+    labels: [G, T] int8 (1 task-compatible, 0 not, -1 unlabelled) with T = len(tasks); compatible: [T] bool,
+    whether the object-task pair is compatible at all (incompatible pairs have only negative grasps).
+    """
+
+    class_name: str
+    instance_id: str
+    tasks: tuple[str, ...]
+    fused_cloud: np.ndarray
+    partial_points: np.ndarray
+    partial_offsets: np.ndarray
+    rgb: np.ndarray
+    intrinsics: np.ndarray
+    X_OC: np.ndarray
+    X_OG: np.ndarray
+    widths: np.ndarray
+    sampler_scores: np.ndarray
+    labels: np.ndarray
+    compatible: np.ndarray
+
+    def partial_cloud(self, view: int) -> np.ndarray:
+        """The single-view cloud of one camera view."""
+        return self.partial_points[self.partial_offsets[view] : self.partial_offsets[view + 1]]
+
+    @property
+    def num_views(self) -> int:
+        return len(self.partial_offsets) - 1
+
+
+_ARRAY_SPECS: dict[str, tuple[np.dtype, tuple[int | None, ...]]] = {
+    "fused_cloud": (np.dtype(np.float32), (None, 3)),
+    "partial_points": (np.dtype(np.float32), (None, 3)),
+    "partial_offsets": (np.dtype(np.int64), (None,)),
+    "rgb": (np.dtype(np.uint8), (None, None, None, 3)),
+    "intrinsics": (np.dtype(np.float64), (None, 3, 3)),
+    "X_OC": (np.dtype(np.float64), (None, 4, 4)),
+    "X_OG": (np.dtype(np.float64), (None, 4, 4)),
+    "widths": (np.dtype(np.float32), (None,)),
+    "sampler_scores": (np.dtype(np.float32), (None,)),
+    "labels": (np.dtype(np.int8), (None, None)),
+    "compatible": (np.dtype(np.bool_), (None,)),
+}
+
+
+def _shape_ok(shape: tuple[int, ...], expected: tuple[int | None, ...]) -> bool:
+    return len(shape) == len(expected) and all(e is None or s == e for s, e in zip(shape, expected))
+
+
+def validate_shard(shard: InstanceShard, where: str) -> None:
+    """Check shapes, dtypes and cross-array consistency; ``where`` names the file in the error."""
+    for name, (dtype, shape) in _ARRAY_SPECS.items():
+        array = getattr(shard, name)
+        if not isinstance(array, np.ndarray) or array.dtype != dtype or not _shape_ok(array.shape, shape):
+            got = f"{array.dtype} {array.shape}" if isinstance(array, np.ndarray) else type(array).__name__
+            raise FgDrakeError(f"{where}: array '{name}' must be {dtype} with shape {shape}, got {got}")
+    num_grasps, num_tasks = shard.labels.shape
+    checks = [
+        (len(shard.tasks) == num_tasks, f"labels has {num_tasks} task columns but tasks lists {len(shard.tasks)}"),
+        (len(shard.compatible) == num_tasks, "compatible must have one entry per task"),
+        (len(shard.X_OG) == num_grasps, "X_OG and labels disagree on the number of grasps"),
+        (len(shard.widths) == num_grasps, "widths and labels disagree on the number of grasps"),
+        (len(shard.sampler_scores) == num_grasps, "sampler_scores and labels disagree on the number of grasps"),
+        (len(shard.rgb) == len(shard.intrinsics) == len(shard.X_OC), "rgb, intrinsics and X_OC differ in views"),
+        (len(shard.fused_cloud) > 0, "fused_cloud is empty"),
+        (np.isin(shard.labels, (UNLABELLED, 0, 1)).all(), "labels may only hold -1, 0 or 1"),
+        (
+            len(shard.partial_offsets) >= 1
+            and shard.partial_offsets[0] == 0
+            and shard.partial_offsets[-1] == len(shard.partial_points)
+            and (np.diff(shard.partial_offsets) >= 0).all(),
+            "partial_offsets must rise from 0 to len(partial_points)",
+        ),
+        (np.isfinite(shard.fused_cloud).all() and np.isfinite(shard.X_OG).all(), "non-finite points or grasps"),
+    ]
+    for ok, message in checks:
+        if not ok:
+            raise FgDrakeError(f"{where}: {message}")
+
+
+def shard_path(root: Path, record: InstanceRecord) -> Path:
+    return Path(root) / record.shard
+
+
+def write_shard(root: Path, shard: InstanceShard) -> InstanceRecord:
+    """Validate and write one instance shard under ``root/shards``; returns its index record."""
+    relative = f"{SHARD_DIR}/{shard.instance_id}.npz"
+    path = Path(root) / relative
+    validate_shard(shard, str(path))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp.npz")
+    arrays = {name: getattr(shard, name) for name in _ARRAY_SPECS}
+    np.savez_compressed(
+        tmp,
+        class_name=np.array(shard.class_name),
+        instance_id=np.array(shard.instance_id),
+        tasks=np.array(shard.tasks, dtype=np.str_),
+        **arrays,
+    )
+    tmp.replace(path)  # a crash mid-write never leaves a half shard under the real name
+    return InstanceRecord(shard.class_name, shard.instance_id, relative)
+
+
+def read_shard(root: Path, record: InstanceRecord, tasks: tuple[str, ...] | None = None) -> InstanceShard:
+    """Load and validate one shard; a missing, unreadable or inconsistent file is an FgDrakeError naming it.
+
+    With ``tasks`` (the index's task columns), a shard whose task list differs is refused too.
+    """
+    path = shard_path(root, record)
+    if not path.is_file():
+        raise FgDrakeError(f"shard {path} of instance '{record.instance_id}' is missing")
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            missing = [key for key in (*_ARRAY_SPECS, "class_name", "instance_id", "tasks") if key not in data]
+            if missing:
+                raise FgDrakeError(f"shard {path} lacks arrays {missing}")
+            shard = InstanceShard(
+                class_name=str(data["class_name"]),
+                instance_id=str(data["instance_id"]),
+                tasks=tuple(str(t) for t in data["tasks"]),
+                **{name: data[name] for name in _ARRAY_SPECS},
+            )
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as error:
+        raise FgDrakeError(f"shard {path} is corrupt: {error}") from error
+    validate_shard(shard, str(path))
+    if (shard.class_name, shard.instance_id) != (record.class_name, record.instance_id):
+        raise FgDrakeError(
+            f"shard {path} holds {shard.class_name}/{shard.instance_id}, "
+            f"the index says {record.class_name}/{record.instance_id}"
+        )
+    if tasks is not None and shard.tasks != tuple(tasks):
+        raise FgDrakeError(f"shard {path} has task columns {list(shard.tasks)}, the index has {list(tasks)}")
+    return shard
+
+
+def write_index(root: Path, tasks: tuple[str, ...] | list[str], records: list[InstanceRecord]) -> Path:
+    """Write ``root/index.json`` listing the task columns and the instance shards."""
+    ids = [record.instance_id for record in records]
+    if len(set(ids)) != len(ids):
+        raise FgDrakeError(f"duplicate instance ids in the index of {root}")
+    payload = {
+        "format": FORMAT_NAME,
+        "version": FORMAT_VERSION,
+        "tasks": list(tasks),
+        "instances": [
+            {"class": record.class_name, "instance": record.instance_id, "shard": record.shard}
+            for record in records
+        ],
+    }
+    path = Path(root) / INDEX_FILE
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(payload, indent=1))
+    return path
+
+
+def read_index(root: Path) -> DatasetIndex:
+    """Read ``root/index.json``; errors name the file and the offending key."""
+    path = Path(root) / INDEX_FILE
+    if not path.is_file():
+        raise FgDrakeError(f"dataset index {path} is missing (is {root} a SimTaskGrasp dataset?)")
+    try:
+        payload = json.loads(path.read_text())
+    except json.JSONDecodeError as error:
+        raise FgDrakeError(f"dataset index {path} is not valid JSON: {error}") from error
+    if not isinstance(payload, dict) or payload.get("format") != FORMAT_NAME:
+        raise FgDrakeError(f"{path}: key 'format' must be '{FORMAT_NAME}'")
+    if payload.get("version") != FORMAT_VERSION:
+        raise FgDrakeError(f"{path}: key 'version' is {payload.get('version')!r}, this reader knows {FORMAT_VERSION}")
+    try:
+        tasks = tuple(str(task) for task in payload["tasks"])
+        records = tuple(
+            InstanceRecord(str(item["class"]), str(item["instance"]), str(item["shard"]))
+            for item in payload["instances"]
+        )
+    except (KeyError, TypeError) as error:
+        raise FgDrakeError(f"{path}: missing or malformed key {error}") from error
+    return DatasetIndex(Path(root), tasks, records)

@@ -1,0 +1,220 @@
+"""Evaluation of trained runs and TAG: instance / class / task mAP per setting and fold, tables and plots.
+
+Runs live as ``RUNS/<label>/<setting>/fold<k>/best.pt`` (train.py writes them); TAG needs no run. Every
+method is scored on the same test pairs of the same split: the compatible object-task pairs of the held-out
+units, each object encoded once and its grasps scored together.
+"""
+
+from __future__ import annotations
+
+import json
+from collections import defaultdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from fg_drake.errors import FgDrakeError
+from fg_drake.learning.baselines import KnownConcepts, build_model, sampler_score_prediction
+from fg_drake.learning.checkpoint import load_checkpoint
+from fg_drake.learning.dataset_format import read_index
+from fg_drake.learning.evaluator import GraspScorer, config_from_dict
+from fg_drake.learning.metrics import GROUPINGS, ScoredPair, mean_ap
+from fg_drake.learning.samples import (
+    Collator, GraspSamples, InstructionFn, KnowledgeSource, ShardStore, dataset_texts, evaluation_specs,
+)
+from fg_drake.learning.splits import NUM_FOLDS, SETTINGS, Split, items, load_split
+from fg_drake.learning.text_features import TextFeatures
+
+CHECKPOINT_NAME = "best.pt"
+
+
+def run_dir(runs: Path, label: str, setting: str, fold: int) -> Path:
+    return Path(runs) / label / setting / f"fold{fold}"
+
+
+def _to_pair(item: dict[str, Any], scores: np.ndarray) -> ScoredPair:
+    return ScoredPair(item["instance_id"], item["class_name"], item["task"], scores, item["labels"])
+
+
+@torch.no_grad()
+def score_pairs(model: GraspScorer | None, samples: GraspSamples, collator: Collator | None,
+                batch_size: int = 16) -> list[ScoredPair]:
+    """Scores of every evaluation item (all labelled grasps of a pair); ``model`` None scores with TAG."""
+    items = [samples[i] for i in range(len(samples))]
+    if model is None or collator is None:
+        return [_to_pair(item, sampler_score_prediction(item["sampler_scores"])) for item in items]
+    was_training = model.training
+    model.eval()
+    pairs = []
+    start = 0
+    while start < len(items):  # batch consecutive pairs with the same number of grasps
+        end = start + 1
+        while end < len(items) and end - start < batch_size and len(items[end]["X_OG"]) == len(items[start]["X_OG"]):
+            end += 1
+        chunk = items[start:end]
+        X_OG = torch.from_numpy(np.stack([item["X_OG"] for item in chunk]))
+        scores = torch.sigmoid(model.score_grasps(model.encode_object(collator.objects(chunk)), X_OG))
+        pairs += [_to_pair(item, s.numpy()) for item, s in zip(chunk, scores)]
+        start = end
+    model.train(was_training)
+    return pairs
+
+
+def model_from_checkpoint(path: Path) -> tuple[GraspScorer, dict[str, Any]]:
+    """Rebuild a trained model from its checkpoint alone (config and vocabulary travel in ``meta``)."""
+    payload = load_checkpoint(path)
+    meta = payload["meta"]
+    try:
+        config = config_from_dict(meta["evaluator_config"])
+        model = build_model(meta["method"], config, KnownConcepts.from_dict(meta["known"]))
+        model.load_state_dict(payload["model"])
+    except (KeyError, RuntimeError) as error:
+        raise FgDrakeError(f"checkpoint {path} does not match its recorded method/config: {error}") from error
+    return model.eval(), meta
+
+
+def evaluate_split(split: Split, store: ShardStore, runs: dict[str, Path], features: TextFeatures,
+                   knowledge: KnowledgeSource, instruction: InstructionFn, seed: int = 0
+                   ) -> dict[str, list[ScoredPair]]:
+    """Scored test pairs per method label for one split (TAG always included)."""
+    specs = evaluation_specs(store, items(split, store.index, "test"))
+    if not specs:
+        raise FgDrakeError(f"{split.setting} fold {split.fold}: the test part has no compatible labelled pairs")
+    results = {"tag": score_pairs(None, GraspSamples(store, None, 1, specs, None, seed), None)}
+    for label, path in runs.items():
+        model, meta = model_from_checkpoint(path)
+        train_config = meta["train_config"]
+        texts = dataset_texts(store, knowledge, instruction, features, model.config,
+                              train_config["paragraphs_per_name"], train_config["instructions_per_pair"],
+                              train_config["seed"])
+        samples = GraspSamples(store, texts, model.config.num_points, specs, None, seed)
+        known = KnownConcepts.from_dict(meta["known"])
+        results[label] = score_pairs(model, samples, Collator(features, known, model.config))
+    return results
+
+
+def discover_runs(runs: Path, setting: str, fold: int, labels: list[str] | None = None) -> dict[str, Path]:
+    """Method label -> checkpoint of that setting and fold, for every run folder that has one."""
+    found = {}
+    for folder in sorted(Path(runs).iterdir()) if Path(runs).is_dir() else []:
+        if labels is not None and folder.name not in labels:
+            continue
+        path = run_dir(runs, folder.name, setting, fold) / CHECKPOINT_NAME
+        if path.is_file():
+            found[folder.name] = path
+    return found
+
+
+def summarise(per_fold: dict[str, dict[str, dict[int, dict[str, float]]]]) -> dict[str, Any]:
+    """mean and std over folds: label -> setting -> grouping -> {mean, std, folds}."""
+    summary: dict[str, Any] = {}
+    for label, settings in per_fold.items():
+        for setting, folds in settings.items():
+            for grouping in GROUPINGS:
+                values = [folds[f][grouping] for f in sorted(folds)]
+                summary.setdefault(label, {}).setdefault(setting, {})[grouping] = {
+                    "mean": float(np.nanmean(values)) if values else float("nan"),
+                    "std": float(np.nanstd(values)) if values else float("nan"),
+                    "folds": len(values),
+                }
+    return summary
+
+
+def evaluate_all(dataset: Path, runs: Path, out: Path, features: TextFeatures, knowledge: KnowledgeSource,
+                 instruction: InstructionFn, settings: tuple[str, ...] = SETTINGS,
+                 folds: tuple[int, ...] = tuple(range(NUM_FOLDS)), labels: list[str] | None = None,
+                 ) -> dict[str, Any]:
+    """Evaluate every run (and TAG) per setting and fold; write results.json, map.png, pr_<setting>.png."""
+    index = read_index(dataset)
+    store = ShardStore(index)
+    per_fold: dict[str, dict[str, dict[int, dict[str, float]]]] = defaultdict(lambda: defaultdict(dict))
+    pooled: dict[str, dict[str, list[ScoredPair]]] = defaultdict(lambda: defaultdict(list))
+    for setting in settings:
+        for fold in folds:
+            split = load_split(index, setting, fold)
+            for label, pairs in evaluate_split(split, store, discover_runs(runs, setting, fold, labels), features,
+                                               knowledge, instruction).items():
+                per_fold[label][setting][fold] = mean_ap(pairs)
+                pooled[setting][label] += pairs
+    summary = summarise(per_fold)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    result = {"summary": summary, "per_fold": {k: {s: dict(v) for s, v in d.items()} for k, d in per_fold.items()}}
+    (out / "results.json").write_text(json.dumps(result, indent=1))
+    print_table(summary, settings)
+    plot_map(summary, settings, out / "map.png")
+    for setting in settings:
+        plot_precision_recall(pooled[setting], setting, out / f"pr_{setting}.png")
+    return result
+
+
+def print_table(summary: dict[str, Any], settings: tuple[str, ...]) -> None:
+    """Methods x settings, each cell instance / class / task mAP as mean ± std over folds (percent)."""
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title="mAP (%) instance / class / task, mean ± std over folds")
+    table.add_column("method")
+    for setting in settings:
+        table.add_column(f"held-out {setting}")
+    for label in sorted(summary):
+        cells = []
+        for setting in settings:
+            entry = summary[label].get(setting)
+            cells.append("-" if entry is None else " / ".join(
+                f"{100 * entry[g]['mean']:.1f}±{100 * entry[g]['std']:.1f}" for g in GROUPINGS))
+        table.add_row(label, *cells)
+    Console().print(table)
+
+
+def plot_map(summary: dict[str, Any], settings: tuple[str, ...], path: Path) -> None:
+    """Grouped bars: one panel per setting, bars per method and grouping, error bars = std over folds."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    labels = sorted(summary)
+    fig, axes = plt.subplots(1, len(settings), figsize=(5 * len(settings), 4), squeeze=False)
+    width = 0.8 / len(GROUPINGS)
+    for ax, setting in zip(axes[0], settings):
+        x = np.arange(len(labels))
+        for k, grouping in enumerate(GROUPINGS):
+            means = [100 * summary[m].get(setting, {}).get(grouping, {}).get("mean", np.nan) for m in labels]
+            stds = [100 * summary[m].get(setting, {}).get(grouping, {}).get("std", np.nan) for m in labels]
+            ax.bar(x + k * width, means, width, yerr=stds, label=f"{grouping} mAP")
+        ax.set_xticks(x + width, labels, rotation=30, ha="right")
+        ax.set_ylim(0, 100)
+        ax.set_title(f"held-out {setting}")
+    axes[0][0].set_ylabel("mAP (%)")
+    axes[0][0].legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def plot_precision_recall(pairs_by_label: dict[str, list[ScoredPair]], setting: str, path: Path) -> None:
+    """Precision-recall curve per method over all test pairs of the setting (folds pooled)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from sklearn.metrics import precision_recall_curve
+
+    fig, ax = plt.subplots(figsize=(5, 4))
+    for label in sorted(pairs_by_label):
+        pairs = pairs_by_label[label]
+        labels = np.concatenate([p.labels for p in pairs]).astype(int)
+        if not labels.any():
+            continue
+        precision, recall, _ = precision_recall_curve(labels, np.concatenate([p.scores for p in pairs]))
+        ax.plot(recall, precision, label=label)
+    ax.set_xlabel("recall")
+    ax.set_ylabel("precision")
+    ax.set_title(f"held-out {setting}")
+    ax.legend(fontsize="small")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)

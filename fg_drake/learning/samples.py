@@ -1,0 +1,280 @@
+"""Training and evaluation samples from SimTaskGrasp shards: cloud resampling, augmentation, text draws.
+
+A training item is one labelled grasp of one (instance, task) pair; an evaluation item is the pair with all
+its grasps. Each training item draws, from its own seeded generator (seed, epoch, position), one view, one
+semantic and one geometric paragraph per class and per task, and one instruction, so a run is reproducible
+and a resumed run continues identically whatever the number of workers.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import numpy as np
+import torch
+from scipy.spatial.transform import Rotation
+from torch.utils.data import Dataset
+
+from fg_drake.learning.baselines import KnownConcepts
+from fg_drake.learning.dataset_format import UNLABELLED, DatasetIndex, InstanceShard, read_shard
+from fg_drake.learning.evaluator import EvaluatorConfig, ObjectInputs
+from fg_drake.learning.text_features import TextFeatures
+
+NAME_LENGTH = 16  # tokens for class / task names (word-embedding and graph baselines)
+
+
+class KnowledgeSource(Protocol):
+    """fg_drake.knowledge.base.KnowledgeBase's paragraph lookup."""
+
+    def paragraphs(self, name: str, kind: str, kind_of_knowledge: str = "semantic", n: int = 1,
+                   seed: int = 0) -> list[str]: ...
+
+
+InstructionFn = Callable[[str, str, np.random.Generator], str]
+
+
+@dataclass(frozen=True)
+class AugmentConfig:
+    """Point-cloud augmentation (spec): scale, rotation about all axes, small translation, jitter, dropout.
+
+    Translation and jitter are fractions of the object's max radius (the public code applies them to the
+    normalised cloud). ``partial_prob``: chance of training on the single-view cloud of the drawn view
+    instead of the fused cloud, closer to what the robot's camera gives.
+    """
+
+    scale: tuple[float, float] = (0.8, 1.25)
+    rotate: bool = True
+    translate: float = 0.05
+    jitter: float = 0.01
+    max_dropout: float = 0.875
+    partial_prob: float = 0.3
+
+
+@dataclass
+class KnowledgeTexts:
+    """Every text an item can draw: paragraphs per (kind, name, knowledge) and instructions per pair."""
+
+    paragraphs: dict[tuple[str, str, str], list[str]]
+    instructions: dict[tuple[str, str], list[str]]
+
+    @staticmethod
+    def build(knowledge: KnowledgeSource, instruction: InstructionFn, classes: list[str], tasks: list[str],
+              pairs: list[tuple[str, str]], paragraphs_per_name: int, instructions_per_pair: int,
+              seed: int) -> KnowledgeTexts:
+        paragraphs = {}
+        for kind, names in (("class", classes), ("task", tasks)):
+            for name in names:
+                for knowledge_kind in ("semantic", "geometric"):
+                    paragraphs[(kind, name, knowledge_kind)] = knowledge.paragraphs(
+                        name, kind, knowledge_kind, paragraphs_per_name, seed
+                    )
+        rng = np.random.default_rng(seed)
+        instructions = {
+            pair: [instruction(pair[0], pair[1], rng) for _ in range(instructions_per_pair)] for pair in pairs
+        }
+        return KnowledgeTexts(paragraphs, instructions)
+
+    def encode(self, features: TextFeatures, config: EvaluatorConfig) -> None:
+        """Encode every drawable text at the lengths the evaluator config asks for."""
+        lengths = config.text_lengths
+        for (kind, name, knowledge_kind), texts in self.paragraphs.items():
+            if knowledge_kind == "geometric":
+                features.add(texts, lengths["geometric"], pooled=True)
+            else:
+                features.add(texts, lengths["object" if kind == "class" else "task"])
+        features.add([t for texts in self.instructions.values() for t in texts], lengths["instruction"])
+        names = {name for (_, name, _) in self.paragraphs}
+        features.add(sorted(names), NAME_LENGTH, pooled=True)
+
+
+def resample(points: np.ndarray, n: int, rng: np.random.Generator) -> np.ndarray:
+    """Exactly n points: a random subset, or all points plus random repeats when there are fewer."""
+    if len(points) >= n:
+        return points[rng.choice(len(points), n, replace=False)]
+    extra = rng.choice(len(points), n - len(points), replace=True)
+    return np.concatenate([points, points[extra]])
+
+
+def augment(points: np.ndarray, X_OG: np.ndarray, config: AugmentConfig, rng: np.random.Generator
+            ) -> tuple[np.ndarray, np.ndarray]:
+    """One random similarity transform of cloud and grasps together, then jitter and dropout of points."""
+    centre = points.mean(axis=0)
+    radius = float(np.linalg.norm(points - centre, axis=1).max()) or 1.0
+    R = Rotation.random(random_state=rng).as_matrix() if config.rotate else np.eye(3)
+    s = rng.uniform(*config.scale)
+    t = rng.uniform(-config.translate, config.translate, 3) * radius
+    points = s * (points - centre) @ R.T + centre + t
+    X = X_OG.copy()
+    X[..., :3, :3] = R @ X_OG[..., :3, :3]
+    X[..., :3, 3] = s * (X_OG[..., :3, 3] - centre) @ R.T + centre + t
+    points = points + rng.normal(0.0, config.jitter * radius * s, points.shape)
+    dropped = rng.random(len(points)) < rng.uniform(0.0, config.max_dropout)
+    points[dropped] = points[0]  # PointNet++-style dropout keeps the count fixed
+    return points.astype(np.float32), X
+
+
+class ShardStore:
+    """Shards loaded once and kept (a SimTaskGrasp instance is well under a megabyte)."""
+
+    def __init__(self, index: DatasetIndex) -> None:
+        self.index = index
+        self._shards: dict[int, InstanceShard] = {}
+
+    def __getitem__(self, position: int) -> InstanceShard:
+        if position not in self._shards:
+            self._shards[position] = read_shard(self.index.root, self.index.instances[position], self.index.tasks)
+        return self._shards[position]
+
+
+@dataclass
+class ItemSpec:
+    """One sample: an (instance, task) pair and either one grasp (training) or all labelled ones (None)."""
+
+    instance: int
+    task: int
+    grasp: int | None
+    label: float
+
+
+class GraspSamples(Dataset):
+    """Items of one split part, built on demand with seeded draws (see the module docstring)."""
+
+    def __init__(self, store: ShardStore, texts: KnowledgeTexts | None, num_points: int, specs: list[ItemSpec],
+                 augmentation: AugmentConfig | None, seed: int) -> None:
+        """``texts`` None: items carry no text draws (TAG, which reads none)."""
+        self.store, self.texts, self.num_points = store, texts, num_points
+        self.specs, self.augmentation, self.seed = specs, augmentation, seed
+        self.epoch = 0
+
+    def set_epoch(self, epoch: int) -> None:
+        self.epoch = epoch
+
+    def __len__(self) -> int:
+        return len(self.specs)
+
+    def labels(self) -> np.ndarray:
+        return np.array([spec.label for spec in self.specs])
+
+    def __getitem__(self, position: int) -> dict[str, Any]:
+        spec = self.specs[position]
+        rng = np.random.default_rng([self.seed, self.epoch, position])
+        shard = self.store[spec.instance]
+        task = shard.tasks[spec.task]
+        view = int(rng.integers(len(shard.rgb)))
+        cloud = shard.fused_cloud
+        use_partial = self.augmentation is not None and rng.random() < self.augmentation.partial_prob
+        if use_partial and view < shard.num_views and len(shard.partial_cloud(view)) > 0:
+            cloud = shard.partial_cloud(view)
+        points = resample(cloud.astype(np.float32), self.num_points, rng)
+        grasps = np.arange(len(shard.X_OG)) if spec.grasp is None else np.array([spec.grasp])
+        grasps = grasps[shard.labels[grasps, spec.task] != UNLABELLED]
+        X_OG = shard.X_OG[grasps]
+        if self.augmentation is not None:
+            points, X_OG = augment(points, X_OG, self.augmentation, rng)
+
+        item = {
+            "points": points,
+            "image": np.ascontiguousarray(shard.rgb[view].transpose(2, 0, 1)),
+            "X_OG": X_OG.astype(np.float32),
+            "labels": shard.labels[grasps, spec.task].astype(np.float32),
+            "sampler_scores": shard.sampler_scores[grasps],
+            "class_name": shard.class_name,
+            "task": task,
+            "instance_id": shard.instance_id,
+        }
+        if self.texts is not None:
+            item.update(self._draw_texts(shard.class_name, task, rng))
+        return item
+
+    def _draw_texts(self, class_name: str, task: str, rng: np.random.Generator) -> dict[str, str]:
+        def pick(options: list[str]) -> str:
+            return options[int(rng.integers(len(options)))]
+
+        paragraphs = self.texts.paragraphs
+        return {
+            "instruction": pick(self.texts.instructions[(class_name, task)]),
+            "object_semantic": pick(paragraphs[("class", class_name, "semantic")]),
+            "task_semantic": pick(paragraphs[("task", task, "semantic")]),
+            "object_geometric": pick(paragraphs[("class", class_name, "geometric")]),
+            "task_geometric": pick(paragraphs[("task", task, "geometric")]),
+        }
+
+
+class Collator:
+    """Stacks items into ObjectInputs + grasps + labels, looking up the pre-encoded text features."""
+
+    def __init__(self, features: TextFeatures, known: KnownConcepts, config: EvaluatorConfig) -> None:
+        self.features, self.known, self.lengths = features, known, config.text_lengths
+
+    def objects(self, items: list[dict[str, Any]]) -> ObjectInputs:
+        f, lengths = self.features, self.lengths
+        classes = [item["class_name"] for item in items]
+        tasks = [item["task"] for item in items]
+        return ObjectInputs(
+            points=torch.from_numpy(np.stack([item["points"] for item in items])),
+            image=torch.from_numpy(np.stack([item["image"] for item in items])).float() / 255.0,
+            instruction=f.batch([i["instruction"] for i in items], lengths["instruction"]),
+            object_semantic=f.batch([i["object_semantic"] for i in items], lengths["object"]),
+            task_semantic=f.batch([i["task_semantic"] for i in items], lengths["task"]),
+            object_geometric=f.batch([i["object_geometric"] for i in items], lengths["geometric"], pooled=True),
+            task_geometric=f.batch([i["task_geometric"] for i in items], lengths["geometric"], pooled=True),
+            class_ids=torch.tensor([self.known.class_id(c) for c in classes]),
+            task_ids=torch.tensor([self.known.task_id(t) for t in tasks]),
+            class_words=f.vectors(classes, NAME_LENGTH),
+            task_words=f.vectors(tasks, NAME_LENGTH),
+        )
+
+    def __call__(self, items: list[dict[str, Any]]) -> tuple[ObjectInputs, torch.Tensor, torch.Tensor]:
+        """Training batches: one grasp per item -> (objects, X_OG [B, 4, 4], labels [B])."""
+        X_OG = torch.from_numpy(np.concatenate([item["X_OG"] for item in items]))
+        labels = torch.from_numpy(np.concatenate([item["labels"] for item in items]))
+        return self.objects(items), X_OG, labels
+
+
+def training_specs(store: ShardStore, pairs: list[tuple[int, int]]) -> list[ItemSpec]:
+    """One item per labelled grasp of every pair."""
+    specs = []
+    for instance, task in pairs:
+        column = store[instance].labels[:, task]
+        specs += [ItemSpec(instance, task, int(g), float(column[g])) for g in np.flatnonzero(column != UNLABELLED)]
+    return specs
+
+
+def evaluation_specs(store: ShardStore, pairs: list[tuple[int, int]]) -> list[ItemSpec]:
+    """One item per compatible pair with at least one labelled grasp (the pairs the metrics pool)."""
+    specs = []
+    for instance, task in pairs:
+        shard = store[instance]
+        if shard.compatible[task] and (shard.labels[:, task] != UNLABELLED).any():
+            specs.append(ItemSpec(instance, task, None, float("nan")))
+    return specs
+
+
+def dataset_texts(store: ShardStore, knowledge: KnowledgeSource, instruction: InstructionFn,
+                  features: TextFeatures, config: EvaluatorConfig, paragraphs_per_name: int,
+                  instructions_per_pair: int, seed: int) -> KnowledgeTexts:
+    """Texts for every class, task and labelled object-task pair of the dataset, encoded for ``config``."""
+    index = store.index
+    pairs = set()
+    for position, record in enumerate(index.instances):
+        labelled = (store[position].labels != UNLABELLED).any(axis=0)
+        pairs.update((record.class_name, index.tasks[j]) for j in np.flatnonzero(labelled))
+    texts = KnowledgeTexts.build(knowledge, instruction, list(index.classes), list(index.tasks), sorted(pairs),
+                                 paragraphs_per_name, instructions_per_pair, seed)
+    texts.encode(features, config)
+    return texts
+
+
+def known_concepts(store: ShardStore, pairs: list[tuple[int, int]]) -> KnownConcepts:
+    """Classes, tasks and positive class-task pairs seen in training pairs (the baselines' vocabulary)."""
+    index = store.index
+    classes, tasks, positive = set(), set(), set()
+    for instance, task in pairs:
+        shard = store[instance]
+        classes.add(shard.class_name)
+        tasks.add(index.tasks[task])
+        if (shard.labels[:, task] == 1).any():
+            positive.add((shard.class_name, index.tasks[task]))
+    return KnownConcepts(tuple(sorted(classes)), tuple(sorted(tasks)), tuple(sorted(positive)))

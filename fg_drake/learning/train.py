@@ -1,0 +1,217 @@
+"""Training of the evaluator and the learned baselines on one setting and fold of a SimTaskGrasp dataset.
+
+Adam (lr 1e-4, weight decay 1e-4), LambdaLR step decay x0.7 per 20k samples with a 1e-5 floor, batch 32,
+positive/negative-balanced sampling, the spec's augmentation, one knowledge draw per item. Text features are
+encoded once before the first epoch. Each epoch is seeded from (seed, epoch), so resuming from the last
+checkpoint continues exactly as an uninterrupted run would; a checkpoint is written after every epoch.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from torch.utils.data import DataLoader, WeightedRandomSampler
+
+from fg_drake.errors import FgDrakeError
+from fg_drake.learning.baselines import build_model
+from fg_drake.learning.checkpoint import load_checkpoint, save_checkpoint
+from fg_drake.learning.dataset_format import read_index
+from fg_drake.learning.evaluate import CHECKPOINT_NAME, score_pairs
+from fg_drake.learning.evaluator import EvaluatorConfig, GraspScorer, config_to_dict
+from fg_drake.learning.metrics import mean_ap
+from fg_drake.learning.samples import (
+    NAME_LENGTH, AugmentConfig, Collator, GraspSamples, InstructionFn, KnowledgeSource, ShardStore,
+    dataset_texts, evaluation_specs, known_concepts, training_specs,
+)
+from fg_drake.learning.splits import items, load_split
+from fg_drake.learning.text_features import TextFeatures
+
+LAST_NAME = "last.pt"
+LOG_NAME = "log.jsonl"
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """Optimisation and budget settings; the defaults are the paper's, the budget fields shrink a run."""
+
+    epochs: int = 50
+    batch_size: int = 32
+    lr: float = 1e-4
+    weight_decay: float = 1e-4
+    lr_decay: float = 0.7
+    decay_every_samples: int = 20_000
+    lr_floor: float = 1e-5
+    max_samples_per_epoch: int | None = None
+    max_val_pairs: int | None = 200
+    paragraphs_per_name: int = 10
+    instructions_per_pair: int = 4
+    seed: int = 0
+    num_workers: int = 0
+    augment: AugmentConfig = field(default_factory=AugmentConfig)
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+@dataclass
+class TrainResult:
+    run_dir: Path
+    best: Path
+    history: list[dict[str, Any]]
+
+
+def learning_rate_factor(config: TrainConfig):  # noqa: ANN201 - a LambdaLR lambda
+    """Multiplier of the base lr after ``step`` optimiser steps: x decay per decay_every_samples, floored."""
+    floor = config.lr_floor / config.lr
+
+    def factor(step: int) -> float:
+        return max(config.lr_decay ** (step * config.batch_size // config.decay_every_samples), floor)
+
+    return factor
+
+
+def _seed_for(*parts: int) -> int:
+    return int(np.random.default_rng(list(parts)).integers(2**62))
+
+
+class Trainer:
+    """One run: method x setting x fold, writing checkpoints and a JSONL log into ``run_dir``."""
+
+    def __init__(self, method: str, label: str, setting: str, fold: int, dataset: Path, run_dir: Path,
+                 config: EvaluatorConfig, train_config: TrainConfig, features: TextFeatures,
+                 knowledge: KnowledgeSource, instruction: InstructionFn) -> None:
+        self.method, self.label, self.setting, self.fold = method, label, setting, fold
+        self.run_dir, self.train_config = Path(run_dir), train_config
+        if features.dim != config.text_dim:
+            config = replace(config, text_dim=features.dim)
+        self.config = config
+        index = read_index(dataset)
+        split = load_split(index, setting, fold)
+        self.store = ShardStore(index)
+        train_pairs = items(split, index, "train")
+        self.known = known_concepts(self.store, train_pairs)
+        texts = dataset_texts(self.store, knowledge, instruction, features, config,
+                              train_config.paragraphs_per_name, train_config.instructions_per_pair,
+                              train_config.seed)
+        self.train_set = GraspSamples(self.store, texts, config.num_points, training_specs(self.store, train_pairs),
+                                      train_config.augment, train_config.seed)
+        if len(self.train_set) < 2:
+            raise FgDrakeError(f"{setting} fold {fold}: fewer than two labelled training grasps in {dataset}")
+        val_specs = evaluation_specs(self.store, items(split, index, "val"))[: train_config.max_val_pairs]
+        self.val_set = GraspSamples(self.store, texts, config.num_points, val_specs, None, train_config.seed)
+        self.collator = Collator(features, self.known, config)
+        torch.manual_seed(train_config.seed)
+        name_vectors = (features.vectors(list(self.known.classes), NAME_LENGTH),
+                        features.vectors(list(self.known.tasks), NAME_LENGTH))
+        self.model: GraspScorer = build_model(method, config, self.known, name_vectors)
+        self.optimizer = torch.optim.Adam(self.model.parameters(), lr=train_config.lr,
+                                          weight_decay=train_config.weight_decay)
+        self.scheduler = torch.optim.lr_scheduler.LambdaLR(self.optimizer, learning_rate_factor(train_config))
+        self.epoch, self.best_metric = 0, -float("inf")
+
+    def meta(self) -> dict[str, Any]:
+        return {
+            "method": self.method, "label": self.label, "setting": self.setting, "fold": self.fold,
+            "evaluator_config": config_to_dict(self.config), "train_config": self.train_config.to_dict(),
+            "known": self.known.to_dict(), "epoch": self.epoch, "best_metric": self.best_metric,
+        }
+
+    def _save(self, name: str) -> Path:
+        return save_checkpoint(self.run_dir / name, meta=self.meta(), model=self.model.state_dict(),
+                               optimizer=self.optimizer.state_dict(), scheduler=self.scheduler.state_dict())
+
+    def resume(self) -> bool:
+        """Continue from ``last.pt`` if there is one; it must be this method, setting, fold and config."""
+        path = self.run_dir / LAST_NAME
+        if not path.is_file():
+            return False
+        payload = load_checkpoint(path)
+        meta = payload["meta"]
+        def same_run(train_config: dict[str, Any]) -> dict[str, Any]:
+            return {k: v for k, v in train_config.items() if k != "epochs"}  # more epochs may be asked for
+
+        for key, value, recorded in (
+            ("method", self.method, meta.get("method")),
+            ("setting", self.setting, meta.get("setting")),
+            ("fold", self.fold, meta.get("fold")),
+            ("evaluator_config", config_to_dict(self.config), meta.get("evaluator_config")),
+            ("train_config", same_run(self.train_config.to_dict()), same_run(meta.get("train_config", {}))),
+        ):
+            if json.loads(json.dumps(recorded)) != json.loads(json.dumps(value)):
+                raise FgDrakeError(f"cannot resume from {path}: its '{key}' differs from this run's")
+        self.model.load_state_dict(payload["model"])
+        self.optimizer.load_state_dict(payload["optimizer"])
+        self.scheduler.load_state_dict(payload["scheduler"])
+        self.epoch, self.best_metric = int(meta["epoch"]), float(meta["best_metric"])
+        return True
+
+    def _loader(self) -> DataLoader:
+        tc = self.train_config
+        labels = self.train_set.labels()
+        positives = max(int(labels.sum()), 1)
+        negatives = max(int(len(labels) - labels.sum()), 1)
+        weights = torch.from_numpy(np.where(labels > 0.5, 0.5 / positives, 0.5 / negatives))
+        count = len(labels) if tc.max_samples_per_epoch is None else min(len(labels), tc.max_samples_per_epoch)
+        generator = torch.Generator().manual_seed(_seed_for(tc.seed, self.epoch, 1))
+        sampler = WeightedRandomSampler(weights, count, replacement=True, generator=generator)
+        return DataLoader(self.train_set, batch_size=tc.batch_size, sampler=sampler, collate_fn=self.collator,
+                          num_workers=tc.num_workers, drop_last=count > tc.batch_size)
+
+    def train_epoch(self, progress: bool = True) -> dict[str, Any]:
+        """One epoch of balanced batches; returns the mean loss and throughput."""
+        from tqdm import tqdm
+
+        tc = self.train_config
+        self.train_set.set_epoch(self.epoch)
+        torch.manual_seed(_seed_for(tc.seed, self.epoch, 2))
+        self.model.train()
+        loss_fn = torch.nn.BCEWithLogitsLoss()
+        losses, samples, start = [], 0, time.perf_counter()
+        batches = tqdm(self._loader(), desc=f"{self.label} {self.setting} fold {self.fold} epoch {self.epoch + 1}",
+                       disable=not progress, leave=False)
+        for objects, X_OG, labels in batches:
+            loss = loss_fn(self.model(objects, X_OG), labels)
+            self.optimizer.zero_grad(set_to_none=True)
+            loss.backward()
+            self.optimizer.step()
+            self.scheduler.step()
+            losses.append(float(loss.detach()))
+            samples += len(labels)
+            batches.set_postfix(loss=f"{np.mean(losses[-20:]):.4f}")
+        seconds = time.perf_counter() - start
+        return {"loss": float(np.mean(losses)), "samples": samples, "samples_per_s": samples / max(seconds, 1e-9),
+                "lr": self.optimizer.param_groups[0]["lr"]}
+
+    def validate(self) -> dict[str, float]:
+        if len(self.val_set) == 0:
+            return {}
+        return mean_ap(score_pairs(self.model, self.val_set, self.collator))
+
+    def run(self, progress: bool = True) -> TrainResult:
+        """Train up to ``epochs``, checkpointing every epoch and keeping the best validation mAP."""
+        history = []
+        while self.epoch < self.train_config.epochs:
+            stats = self.train_epoch(progress)
+            val = self.validate()
+            self.epoch += 1
+            metric = float(np.nanmean(list(val.values()))) if val else -stats["loss"]
+            entry = {"epoch": self.epoch, **stats, **{f"val_{k}_map": v for k, v in val.items()}}
+            improved = metric > self.best_metric
+            if improved:
+                self.best_metric = metric
+            self._save(LAST_NAME)
+            if improved:
+                self._save(CHECKPOINT_NAME)
+            with (self.run_dir / LOG_NAME).open("a") as log:
+                log.write(json.dumps(entry) + "\n")
+            history.append(entry)
+        best = self.run_dir / CHECKPOINT_NAME
+        if not best.is_file():
+            self._save(CHECKPOINT_NAME)
+        return TrainResult(self.run_dir, best, history)

@@ -1,0 +1,37 @@
+"""Resting poses of an object on a table, so that scenarios place objects as they would lie after a drop."""
+
+from __future__ import annotations
+
+import numpy as np
+import trimesh
+
+from fg_drake.objects.model import AnnotatedObject
+
+
+def stable_poses(obj: AnnotatedObject, n_max: int = 5, seed: int = 0) -> list[tuple[np.ndarray, float]]:
+    """Up to ``n_max`` poses X_TO (4x4) that rest the object on the table plane z_T = 0, most probable first.
+
+    T is a frame on the table top (+z_T up); the object's lowest point touches z_T = 0 and its centre of mass
+    lies above the origin of T, so a scenario only adds its own placement (x, y, yaw). Probabilities are
+    trimesh's quasi-static drop probabilities, renormalised over the poses returned.
+    """
+    if n_max < 1:
+        raise ValueError(f"n_max must be positive, got {n_max}")
+    mesh = obj.combined_mesh()
+    transforms, probabilities = trimesh.poses.compute_stable_poses(
+        mesh, center_mass=mesh.center_mass, seed=seed
+    )
+    order = np.argsort(-np.asarray(probabilities), kind="stable")[:n_max]
+    if len(order) == 0:  # degenerate hull (no facet to rest on): keep the canonical pose
+        return [(_resting(mesh, np.eye(4)), 1.0)]
+    total = float(np.sum(np.asarray(probabilities)[order]))
+    return [(_resting(mesh, transforms[i]), float(probabilities[i]) / total) for i in order]
+
+
+def _resting(mesh: trimesh.Trimesh, X_TO: np.ndarray) -> np.ndarray:
+    """X_TO shifted so the posed mesh's lowest vertex is on z_T = 0 and its centre of mass above T's origin."""
+    X = np.array(X_TO, dtype=float)
+    p_TScm = trimesh.transform_points([mesh.center_mass], X)[0]
+    X[:2, 3] -= p_TScm[:2]
+    X[2, 3] -= float(trimesh.transform_points(mesh.vertices, X)[:, 2].min())
+    return X

@@ -1,0 +1,317 @@
+"""Scenario schema and loading.
+
+A scenario is YAML in the Drake style (MultibodyPlantConfig, model directives, CameraConfig, all typed with
+pydrake's yaml) plus fg_drake's own sections (objects, trials, planning). Loading first checks every key against
+the schema so that an unknown key or a wrong type is one error naming the file, the line and the key path, never a
+silent default; pydrake's typed loader then builds the objects.
+"""
+
+
+
+import dataclasses as dc
+import types
+import typing
+from pathlib import Path
+
+import numpy as np
+import yaml
+from pydrake.common.schema import Transform
+from pydrake.common.yaml import yaml_load_typed
+from pydrake.multibody.parsing import ModelDirective
+from pydrake.multibody.plant import MultibodyPlantConfig
+from pydrake.systems.sensors import CameraConfig
+from pydrake.visualization import VisualizationConfig
+
+from fg_drake.errors import ScenarioError
+
+ARM_JOINTS = tuple(f"joint_{i}" for i in range(1, 8))
+HOME_Q = (0.0, 0.26179939, np.pi, -2.26892803, 0.0, 0.95993109, np.pi / 2)
+
+
+@dc.dataclass
+class PlacementConfig:
+    """Where an object is dropped: uniform in a box on the table, random yaw, resting on the table."""
+
+    x: list[float] = dc.field(default_factory=lambda: [0.45, 0.60])
+    y: list[float] = dc.field(default_factory=lambda: [-0.12, 0.12])
+    yaw_deg: list[float] = dc.field(default_factory=lambda: [-180.0, 180.0])
+    stable_pose: bool = True  # draw among the object's stable resting poses (catalog/custom objects)
+
+
+@dc.dataclass
+class ObjectConfig:
+    """One object the scenario may place. ``source`` picks how it is made.
+
+    - primitive: ``shape`` box (size = x, y, z), cylinder (size = radius, length) or sphere (size = radius);
+    - catalog: ``class_name`` from the part-annotated catalog, ``instance`` index (-1 = drawn from the seed);
+    - custom: ``path`` to a folder with object.yaml (relative paths are relative to the scenario file).
+    """
+
+    name: str = "object"
+    source: str = "primitive"
+    shape: str = "box"
+    size: list[float] = dc.field(default_factory=lambda: [0.05, 0.05, 0.10])
+    mass: float = 0.2
+    color: list[float] = dc.field(default_factory=lambda: [0.8, 0.35, 0.2, 1.0])
+    class_name: str = ""
+    instance: int = -1
+    path: str = ""
+    placement: PlacementConfig = dc.field(default_factory=PlacementConfig)
+
+
+@dc.dataclass
+class RobotConfig:
+    """Arm and gripper settings. The arm tracks joint positions through the plant's PD-controlled actuators."""
+
+    home_q: list[float] = dc.field(default_factory=lambda: list(HOME_Q))
+    observe_eye: list[float] = dc.field(default_factory=lambda: [0.30, 0.0, 0.55])  # wrist camera position, W
+    observe_target: list[float] = dc.field(default_factory=lambda: [0.53, 0.0, 0.0])  # where it looks, W
+    velocity_scale: float = 0.5  # fraction of the published joint velocity limits used by trajectories
+    grip_force: float = 60.0  # N, within the 2F-85's 20-235 N
+    close_speed: float = 0.1  # m/s
+
+
+@dc.dataclass
+class WorkspaceConfig:
+    """The region perception keeps (world frame, m) and the table top height."""
+
+    min: list[float] = dc.field(default_factory=lambda: [0.25, -0.40, -0.02])
+    max: list[float] = dc.field(default_factory=lambda: [0.90, 0.40, 0.40])
+    table_z: float = 0.0
+
+
+@dc.dataclass
+class PlanningConfig:
+    """Inverse kinematics and motion settings."""
+
+    pregrasp_distance: float = 0.10  # m back along the approach axis
+    lift_height: float = 0.10  # m
+    min_distance: float = 0.005  # m clearance from the table and obstacles in IK
+    max_grasp_attempts: int = 5  # next-best candidates tried when a plan fails
+    position_tolerance: float = 0.003  # m
+    orientation_tolerance_deg: float = 2.0
+
+
+@dc.dataclass
+class TrialsConfig:
+    """How many trials, what each draws, where records go."""
+
+    count: int = 10
+    objects_per_trial: int = 1
+    settle_seconds: float = 0.8
+    hold_seconds: float = 3.0
+    lift_success_height: float = 0.05  # m the object must rise and stay raised
+    output_dir: str = "runs/quickstart"
+
+
+def _default_directives() -> list[ModelDirective]:
+    text = """
+directives:
+- add_model: {name: gen3, file: package://fg_drake/kinova_gen3/gen3_7dof.urdf}
+- add_weld: {parent: world, child: gen3::base_link}
+- add_model: {name: gripper, file: package://fg_drake/robotiq_2f85/robotiq_2f85.sdf}
+- add_weld:
+    parent: gen3::end_effector_link
+    child: gripper::robotiq_2f85_base_link
+    X_PC: {rotation: !Rpy {deg: [0, 0, 0]}}  # see fg_drake/grasping/gripper.py: B is Robotiq's frame turned
+- add_model: {name: table, file: package://fg_drake/table/table.sdf}
+"""
+    return yaml_load_typed(schema=_Directives, data=text).directives
+
+
+@dc.dataclass
+class _Directives:
+    directives: list[ModelDirective] = dc.field(default_factory=list)
+
+
+@dc.dataclass
+class _Cameras:
+    cameras: dict[str, CameraConfig] = dc.field(default_factory=dict)
+
+
+def _default_cameras() -> dict[str, CameraConfig]:
+    """A D435-like depth camera on the Gen3 bracelet, looking along the tool axis (eye-in-hand)."""
+    text = """
+cameras:
+ wrist:
+  name: wrist
+  width: 640
+  height: 480
+  focal: !FocalLength {x: 385.0, y: 385.0}
+  clipping_near: 0.05
+  clipping_far: 3.0
+  z_near: 0.11
+  z_far: 3.0
+  X_PB:
+    base_frame: gen3::bracelet_link
+    translation: [0.0, -0.05639, -0.058475]
+    rotation: !Rpy {deg: [180, 0, 0]}
+  renderer_name: vtk
+  rgb: true
+  depth: true
+  label: true
+"""
+    return yaml_load_typed(schema=_Cameras, data=text).cameras
+
+
+def _default_plant() -> MultibodyPlantConfig:
+    return MultibodyPlantConfig(time_step=0.002, discrete_contact_approximation="sap")
+
+
+@dc.dataclass
+class Scenario:
+    """Everything one run needs. Randomness flows from ``random_seed``."""
+
+    random_seed: int = 0
+    plant_config: MultibodyPlantConfig = dc.field(default_factory=_default_plant)
+    directives: list[ModelDirective] = dc.field(default_factory=_default_directives)
+    cameras: dict[str, CameraConfig] = dc.field(default_factory=_default_cameras)
+    objects: list[ObjectConfig] = dc.field(default_factory=lambda: [ObjectConfig()])
+    robot: RobotConfig = dc.field(default_factory=RobotConfig)
+    workspace: WorkspaceConfig = dc.field(default_factory=WorkspaceConfig)
+    planning: PlanningConfig = dc.field(default_factory=PlanningConfig)
+    trials: TrialsConfig = dc.field(default_factory=TrialsConfig)
+    visualization: VisualizationConfig = dc.field(default_factory=VisualizationConfig)
+    source_path: str = ""  # set by load_scenario; relative object paths resolve against it
+
+
+VALID_SOURCES = ("primitive", "catalog", "custom")
+VALID_SHAPES = {"box": 3, "cylinder": 2, "sphere": 1}
+
+
+def load_scenario(path: str | Path, overrides: dict | None = None) -> Scenario:
+    """Load and validate a scenario file. Raises ScenarioError naming the file, line and key."""
+    path = Path(path)
+    if not path.is_file():
+        raise ScenarioError(f"{path}: scenario file not found")
+    text = path.read_text()
+    try:
+        root = yaml.compose(text)
+    except yaml.YAMLError as error:
+        raise ScenarioError(f"{path}: not valid YAML: {error}") from None
+    if root is not None:
+        if not isinstance(root, yaml.MappingNode):
+            raise ScenarioError(f"{path}:{root.start_mark.line + 1}: the top level must be a mapping of keys")
+        _check_node(root, Scenario, "", path)
+    try:
+        scenario = yaml_load_typed(schema=Scenario, data=text) if root is not None else Scenario()
+    except (RuntimeError, ValueError, TypeError) as error:
+        raise ScenarioError(f"{path}: {error}") from None
+    for key, value in (overrides or {}).items():
+        _set_dotted(scenario, key, value, path)
+    scenario.source_path = str(path.resolve())
+    validate(scenario, path)
+    return scenario
+
+
+def _set_dotted(obj: object, dotted: str, value: object, path: Path) -> None:
+    *parents, last = dotted.split(".")
+    for name in parents:
+        obj = getattr(obj, name)
+    if not hasattr(obj, last):
+        raise ScenarioError(f"{path}: override '{dotted}' names no scenario key")
+    setattr(obj, last, value)
+
+
+def validate(scenario: Scenario, path: Path | str) -> None:
+    """Semantic checks the types cannot express."""
+    if not scenario.objects:
+        raise ScenarioError(f"{path}: objects: at least one object is needed")
+    for index, obj in enumerate(scenario.objects):
+        where = f"{path}: objects[{index}] ({obj.name})"
+        if obj.source not in VALID_SOURCES:
+            raise ScenarioError(f"{where}.source: '{obj.source}' is not one of {', '.join(VALID_SOURCES)}")
+        if obj.source == "primitive":
+            if obj.shape not in VALID_SHAPES:
+                raise ScenarioError(f"{where}.shape: '{obj.shape}' is not one of {', '.join(VALID_SHAPES)}")
+            if len(obj.size) != VALID_SHAPES[obj.shape] or min(obj.size) <= 0:
+                raise ScenarioError(
+                    f"{where}.size: a {obj.shape} needs {VALID_SHAPES[obj.shape]} positive numbers, got {obj.size}"
+                )
+        if obj.source == "catalog" and not obj.class_name:
+            raise ScenarioError(f"{where}.class_name: a catalog object needs a class name")
+        if obj.source == "custom" and not obj.path:
+            raise ScenarioError(f"{where}.path: a custom object needs the folder holding object.yaml")
+        if obj.mass <= 0:
+            raise ScenarioError(f"{where}.mass: must be positive, got {obj.mass}")
+    if "wrist" not in scenario.cameras:
+        raise ScenarioError(f"{path}: cameras: a camera named 'wrist' is required (the eye-in-hand camera)")
+    if len(scenario.robot.home_q) != 7:
+        raise ScenarioError(f"{path}: robot.home_q: needs 7 joint positions, got {len(scenario.robot.home_q)}")
+    if not 20.0 <= scenario.robot.grip_force <= 235.0:
+        raise ScenarioError(f"{path}: robot.grip_force: {scenario.robot.grip_force} N is outside 20-235 N")
+    if scenario.trials.count < 1:
+        raise ScenarioError(f"{path}: trials.count: must be at least 1, got {scenario.trials.count}")
+    if not 1 <= scenario.trials.objects_per_trial <= len(scenario.objects):
+        raise ScenarioError(
+            f"{path}: trials.objects_per_trial: {scenario.trials.objects_per_trial} must be between 1 and the "
+            f"number of objects ({len(scenario.objects)})"
+        )
+
+
+# --- key checking -------------------------------------------------------------------------------------------
+
+def _fields(schema: type) -> dict[str, object] | None:
+    """Field name -> type for our dataclasses and pydrake's bound structs; None for anything else."""
+    if dc.is_dataclass(schema):
+        hints = typing.get_type_hints(schema)
+        return {f.name: hints[f.name] for f in dc.fields(schema)}
+    if hasattr(schema, "__fields__"):
+        return {f.name: f.type for f in schema.__fields__}
+    return None
+
+
+def _check_node(node: yaml.Node, schema: object, key_path: str, path: Path) -> None:
+    """Walk the YAML node tree beside the schema: unknown keys and scalars of the wrong type are errors."""
+    line = node.start_mark.line + 1
+    where = f"{path}:{line}: {key_path or 'top level'}"
+    origin = typing.get_origin(schema)
+    args = typing.get_args(schema)
+    if origin in (typing.Union, types.UnionType):
+        options = [a for a in args if a is not type(None)]
+        if len(options) == 1:
+            _check_node(node, options[0], key_path, path)
+        return  # variants are tagged (!FovDegrees ...); pydrake checks them
+    if origin is list:
+        if not isinstance(node, yaml.SequenceNode):
+            raise ScenarioError(f"{where}: expected a list")
+        for i, item in enumerate(node.value):
+            _check_node(item, args[0], f"{key_path}[{i}]", path)
+        return
+    if origin is dict:
+        if not isinstance(node, yaml.MappingNode):
+            raise ScenarioError(f"{where}: expected a mapping")
+        for key_node, value_node in node.value:
+            _check_node(value_node, args[1], f"{key_path}.{key_node.value}", path)
+        return
+    if schema in (int, float, str, bool):
+        _check_scalar(node, schema, where)
+        return
+    if schema is Transform:
+        return  # pydrake checks transforms (tagged rotations)
+    fields = _fields(schema)  # type: ignore[arg-type]
+    if fields is None:
+        return
+    if not isinstance(node, yaml.MappingNode):
+        raise ScenarioError(f"{where}: expected a mapping with keys {', '.join(fields)}")
+    for key_node, value_node in node.value:
+        name = key_node.value
+        child = f"{key_path}.{name}" if key_path else name
+        if name not in fields:
+            known = ", ".join(fields)
+            raise ScenarioError(f"{path}:{key_node.start_mark.line + 1}: unknown key '{child}' (known: {known})")
+        _check_node(value_node, fields[name], child, path)
+
+
+def _check_scalar(node: yaml.Node, kind: type, where: str) -> None:
+    if not isinstance(node, yaml.ScalarNode):
+        raise ScenarioError(f"{where}: expected a {kind.__name__}")
+    value = yaml.safe_load(node.value) if node.style is None else node.value
+    ok = {
+        bool: isinstance(value, bool),
+        int: isinstance(value, int) and not isinstance(value, bool),
+        float: isinstance(value, (int, float)) and not isinstance(value, bool),
+        str: True,
+    }[kind]
+    if not ok:
+        raise ScenarioError(f"{where}: expected a {kind.__name__}, got '{node.value}'")

@@ -1,0 +1,39 @@
+"""`fg-drake run SCENARIO`: the main job."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from fg_drake.errors import FgDrakeError
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser("run", help="run a scenario's trials and print the stage tallies")
+    parser.add_argument("scenario", type=Path, help="scenario YAML (see docs/scenario.md)")
+    parser.add_argument("--trials", type=int, help="number of trials (overrides trials.count)")
+    parser.add_argument("--seed", type=int, help="random seed (overrides random_seed)")
+    parser.add_argument("--out", type=Path, help="output folder (overrides trials.output_dir)")
+    parser.add_argument("--meshcat", action="store_true", help="show the run live in meshcat (localhost)")
+    parser.set_defaults(func=_run)
+
+
+def _run(args: argparse.Namespace) -> int:
+    from fg_drake.scenario import load_scenario
+    from fg_drake.trials.runner import run_trials, start_meshcat
+
+    overrides = {}
+    if args.trials is not None:
+        if args.trials < 1:
+            raise FgDrakeError(f"--trials: must be at least 1, got {args.trials}")
+        overrides["trials.count"] = args.trials
+    if args.seed is not None:
+        overrides["random_seed"] = args.seed
+    scenario = load_scenario(args.scenario, overrides)
+    out_dir = args.out or Path(scenario.trials.output_dir)
+    meshcat = None
+    if args.meshcat:
+        meshcat = start_meshcat()
+        print(f"meshcat: {meshcat.web_url()}")
+    run_trials(scenario, out_dir, meshcat)
+    return 0

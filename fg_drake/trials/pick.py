@@ -1,0 +1,247 @@
+"""One pick trial in physics: observe, segment, sample task-agnostic grasps, plan, grasp, lift, hold.
+
+Each stage ends in a recorded outcome; nothing a trial meets (no segment, zero grasps, IK infeasible, a dropped
+object) raises. The trial drives the station through a CommandSource between simulation segments.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import time
+from pathlib import Path
+
+import numpy as np
+from pydrake.geometry import Meshcat
+from pydrake.math import RigidTransform
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+
+from fg_drake.grasping.candidates import GraspCandidate
+from fg_drake.grasping.gripper import MAX_OPENING
+from fg_drake.grasping.sampler import AntipodalSampler
+from fg_drake.perception.cloud import Intrinsics, crop, depth_to_cloud
+from fg_drake.perception.segmentation import Segment, segment_objects
+from fg_drake.planning.ik import solve_grasp_frame_ik
+from fg_drake.planning.motion import plan_transfer, timed_path
+from fg_drake.planning.observe import solve_observe_pose
+from fg_drake.planning.planning_model import PlanningModel, build_planning_model
+from fg_drake.scenario import Scenario
+from fg_drake.station.build import Station, build_station
+from fg_drake.station.cameras import camera_pose, image_array, intrinsics
+from fg_drake.station.scene_objects import draw_poses, scene_object
+from fg_drake.systems.command_source import CommandSource, GripperStep
+from fg_drake.trials.records import TrialRecord
+
+APPROACH_SPEED_SCALE = 0.25  # fraction of the velocity scale for the last 10 cm into the grasp
+MIN_HELD_WIDTH = 0.002  # m: a closed gap below this means the fingers met nothing
+MAX_APPROACH_SHIFT = 0.02  # m the object may move while the open hand reaches the grasp pose
+MAX_APPROACH_TILT_DEG = 15.0
+
+
+@dc.dataclass
+class TrialSetup:
+    """Per-process state shared by all trials of a run: the planner's model and the observation pose."""
+
+    scenario: Scenario
+    planning: PlanningModel
+    q_observe: np.ndarray
+    sampler: AntipodalSampler
+    cache_dir: Path
+
+    @classmethod
+    def create(cls, scenario: Scenario, cache_dir: Path) -> TrialSetup:
+        planning = build_planning_model(scenario)
+        q_observe = solve_observe_pose(planning, scenario, scenario.cameras["wrist"])
+        return cls(scenario, planning, q_observe, AntipodalSampler(), cache_dir)
+
+
+@dc.dataclass
+class _Sim:
+    station: Station
+    simulator: Simulator
+    commands: CommandSource
+
+    @property
+    def context(self):
+        return self.simulator.get_mutable_context()
+
+    def station_context(self):
+        return self.station.diagram.GetMyContextFromRoot(self.context)
+
+    def output(self, name: str):
+        return self.station.diagram.GetOutputPort(name).Eval(self.station_context())
+
+    def advance(self, seconds: float) -> None:
+        self.simulator.AdvanceTo(self.context.get_time() + seconds)
+
+    def body_pose(self, name: str) -> RigidTransform:
+        plant = self.station.plant
+        scene_obj = next(o for o in self.station.scene_objects if o.name == name)
+        body = plant.GetBodyByName(scene_obj.body_name, self.station.objects[name])
+        return plant.EvalBodyPoseInWorld(plant.GetMyContextFromRoot(self.context), body)
+
+
+def _build_sim(setup: TrialSetup, rng: np.random.Generator, meshcat: Meshcat | None) -> tuple[_Sim, list[str]]:
+    scenario = setup.scenario
+    chosen = rng.choice(len(scenario.objects), size=scenario.trials.objects_per_trial, replace=False)
+    configs = [scenario.objects[i] for i in chosen]
+    objects = [scene_object(c, scenario, rng, setup.cache_dir) for c in configs]
+    poses = draw_poses(objects, configs, rng, scenario.workspace.table_z)
+    station = build_station(scenario, objects, poses, meshcat)
+    builder = DiagramBuilder()
+    builder.AddSystem(station.diagram)
+    commands = builder.AddNamedSystem("commands", CommandSource(setup.q_observe))
+    builder.Connect(commands.GetOutputPort("arm_desired_state"), station.diagram.GetInputPort("arm.desired_state"))
+    builder.Connect(commands.GetOutputPort("gripper_width"), station.diagram.GetInputPort("gripper.command_width"))
+    builder.Connect(commands.GetOutputPort("gripper_force"), station.diagram.GetInputPort("gripper.command_force"))
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    context = simulator.get_mutable_context()
+    plant_context = station.plant.GetMyMutableContextFromRoot(context)
+    station.plant.SetPositions(plant_context, station.arm, setup.q_observe)
+    station.plant.SetPositions(plant_context, station.gripper, np.full(2, MAX_OPENING / 2))
+    commands.set_gripper_steps(context, [GripperStep(0.0, MAX_OPENING, scenario.robot.grip_force)])
+    simulator.Initialize()
+    return _Sim(station, simulator, commands), [o.name for o in objects]
+
+
+def perceive(sim: _Sim, setup: TrialSetup, rng: np.random.Generator) -> tuple[Segment | None, list[GraspCandidate], str]:
+    """Render the wrist camera, segment the table top, sample grasps on the target segment."""
+    scenario = setup.scenario
+    camera = scenario.cameras["wrist"]
+    sensor = sim.station.diagram.GetSubsystemByName(f"rgbd_sensor_{camera.name}")
+    X_WC = camera_pose(sensor, sensor.GetMyContextFromRoot(sim.context), camera)
+    depth = image_array(sim.output("wrist.depth"))
+    cloud = depth_to_cloud(depth, Intrinsics.from_camera_info(intrinsics(camera)), X_WC)
+    cloud = crop(cloud, scenario.workspace.min, scenario.workspace.max)
+    if len(cloud) < 100:
+        return None, [], "the camera sees almost nothing inside the workspace"
+    _, segments = segment_objects(cloud, X_WC.translation(), seed=int(rng.integers(1 << 31)))
+    if not segments:
+        return None, [], "no object segment above the table"
+    target = segments[0]
+    candidates = setup.sampler.sample(target.points, target.normals, cloud.points, scenario.workspace.table_z, rng)
+    if not candidates:
+        return target, [], "the sampler found no collision-free antipodal grasp"
+    return target, candidates, ""
+
+
+@dc.dataclass
+class GraspPlan:
+    candidate: GraspCandidate
+    to_pregrasp: list[np.ndarray]
+    q_pregrasp: np.ndarray
+    q_grasp: np.ndarray
+    q_lift: np.ndarray
+
+
+def plan_grasp(setup: TrialSetup, candidate: GraspCandidate) -> tuple[GraspPlan | None, str]:
+    """IK for pre-grasp, grasp and lift, and a collision-free transfer from the observation pose."""
+    planning = setup.planning
+    config = setup.scenario.planning
+    X_WG = RigidTransform(candidate.X_WG)
+    X_WPre = X_WG @ RigidTransform([0.0, 0.0, -config.pregrasp_distance])
+    tolerances = dict(
+        position_tolerance=config.position_tolerance,
+        orientation_tolerance=np.deg2rad(config.orientation_tolerance_deg),
+    )
+    q_pre = solve_grasp_frame_ik(planning, X_WPre, setup.q_observe, min_distance=config.min_distance, **tolerances)
+    if q_pre is None:
+        return None, "no collision-free IK solution for the pre-grasp pose"
+    q_grasp = solve_grasp_frame_ik(planning, X_WG, q_pre, min_distance=None, allow_flip=False, **tolerances)
+    if q_grasp is None:
+        return None, "no IK solution for the grasp pose"
+    X_WLift = RigidTransform([0.0, 0.0, config.lift_height]) @ X_WG
+    q_lift = solve_grasp_frame_ik(planning, X_WLift, q_grasp, min_distance=None, allow_flip=False, **tolerances)
+    if q_lift is None:
+        return None, "no IK solution for the lift pose"
+    transfer = plan_transfer(planning, setup.q_observe, q_pre, config.min_distance)
+    if transfer is None:
+        return None, "no collision-free path from the observation pose to the pre-grasp"
+    return GraspPlan(candidate, transfer, q_pre, q_grasp, q_lift), ""
+
+
+def _move(sim: _Sim, setup: TrialSetup, waypoints: list[np.ndarray], speed: float, settle: float = 0.2) -> None:
+    start = sim.context.get_time()
+    trajectory = timed_path(setup.planning, waypoints, setup.scenario.robot.velocity_scale * speed, start)
+    sim.commands.set_arm_trajectory(sim.context, trajectory)
+    sim.simulator.AdvanceTo(trajectory.end_time() + settle)
+
+
+def execute(sim: _Sim, setup: TrialSetup, plan: GraspPlan, target_name: str) -> tuple[bool, str, dict]:
+    """Approach, close, lift and hold; success when the object rose and is still between the fingers."""
+    robot, trials = setup.scenario.robot, setup.scenario.trials
+    X_WO_start = sim.body_pose(target_name)
+    z_start = X_WO_start.translation()[2]
+    _move(sim, setup, plan.to_pregrasp, 1.0)
+    _move(sim, setup, [plan.q_pregrasp, plan.q_grasp], APPROACH_SPEED_SCALE)
+    X_WO_now = sim.body_pose(target_name)
+    shift = float(np.linalg.norm(X_WO_now.translation() - X_WO_start.translation()))
+    tilt = float(np.rad2deg(np.arccos(np.clip(X_WO_start.rotation().col(2) @ X_WO_now.rotation().col(2), -1, 1))))
+    if shift > MAX_APPROACH_SHIFT or tilt > MAX_APPROACH_TILT_DEG:
+        details = {"approach_shift": shift, "approach_tilt_deg": tilt}
+        return False, f"the approach pushed the object ({100 * shift:.1f} cm, {tilt:.0f} deg)", details
+    now = sim.context.get_time()
+    sim.commands.set_gripper_steps(sim.context, [GripperStep(now, 0.0, robot.grip_force)])
+    sim.advance(MAX_OPENING / robot.close_speed + 0.3)
+    closed_width = float(sim.output("gripper.measured_width")[0])
+    if closed_width < MIN_HELD_WIDTH:
+        return False, "the fingers closed on nothing", {"closed_width": closed_width}
+    _move(sim, setup, [plan.q_grasp, plan.q_lift], 0.5)
+    sim.advance(trials.hold_seconds)
+    rise = sim.body_pose(target_name).translation()[2] - z_start
+    held_width = float(sim.output("gripper.measured_width")[0])
+    details = {"closed_width": closed_width, "held_width": held_width, "rise": rise}
+    if rise < trials.lift_success_height:
+        return False, f"object not lifted (rose {100 * rise:.1f} cm)", details
+    if held_width < MIN_HELD_WIDTH:
+        return False, "object dropped during the hold", details
+    return True, "", details
+
+
+def run_pick_trial(setup: TrialSetup, index: int, meshcat: Meshcat | None = None) -> TrialRecord:
+    """Run trial ``index`` of the scenario; the seed (random_seed, index) fixes everything it draws."""
+    scenario = setup.scenario
+    wall_start = time.perf_counter()
+    rng = np.random.default_rng([scenario.random_seed, index])
+    record = TrialRecord(scenario=Path(scenario.source_path).name, seed=scenario.random_seed, trial=index)
+    sim, names = _build_sim(setup, rng, meshcat)
+    target_name = names[0]
+    target_obj = next(o for o in sim.station.scene_objects if o.name == target_name)
+    record.object_class = target_obj.class_name
+    record.object_instance = target_name
+    sim.advance(scenario.trials.settle_seconds)
+
+    t0 = time.perf_counter()
+    segment, candidates, reason = perceive(sim, setup, rng)
+    record.details["candidates"] = len(candidates)
+    if not record.record("perception", bool(candidates), reason, time.perf_counter() - t0):
+        return _finish(record, sim, wall_start)
+
+    t0 = time.perf_counter()
+    plan, reasons = None, []
+    for candidate in candidates[: scenario.planning.max_grasp_attempts]:
+        plan, reason = plan_grasp(setup, candidate)
+        if plan is not None:
+            break
+        reasons.append(reason)
+    record.details["planning_attempts"] = len(reasons) + int(plan is not None)
+    if not record.record("planning", plan is not None, "; ".join(dict.fromkeys(reasons)), time.perf_counter() - t0):
+        return _finish(record, sim, wall_start)
+    record.chosen_grasp = {
+        "X_WG": np.round(plan.candidate.X_WG, 5).tolist(),
+        "width": round(float(plan.candidate.width), 5),
+        "score": round(float(plan.candidate.score), 4),
+    }
+
+    t0 = time.perf_counter()
+    ok, reason, details = execute(sim, setup, plan, target_name)
+    record.details.update({k: round(float(v), 5) for k, v in details.items()})
+    record.record("action", ok, reason, time.perf_counter() - t0)
+    return _finish(record, sim, wall_start)
+
+
+def _finish(record: TrialRecord, sim: _Sim, wall_start: float) -> TrialRecord:
+    record.wall_seconds = round(time.perf_counter() - wall_start, 3)
+    record.sim_seconds = round(sim.context.get_time(), 3)
+    return record

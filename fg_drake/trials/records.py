@@ -1,0 +1,92 @@
+"""Trial outcome records: one JSON line per finished trial, appended as it ends, so a killed run resumes.
+
+A record says, stage by stage, whether the trial passed and why not; later stages of a failed trial are absent.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import json
+from pathlib import Path
+
+from fg_drake.errors import FgDrakeError
+
+STAGES = ("grounding", "perception", "planning", "action")
+
+
+@dc.dataclass
+class StageOutcome:
+    passed: bool
+    reason: str = ""
+    seconds: float = 0.0
+
+
+@dc.dataclass
+class TrialRecord:
+    """What happened in one trial (the DESIGN's outcome record)."""
+
+    scenario: str
+    seed: int
+    trial: int
+    setting: str = "task_agnostic"
+    object_class: str = ""
+    object_instance: str = ""
+    task: str = ""
+    instruction: str = ""
+    stages: dict[str, StageOutcome] = dc.field(default_factory=dict)
+    chosen_grasp: dict | None = None
+    details: dict = dc.field(default_factory=dict)
+    wall_seconds: float = 0.0
+    sim_seconds: float = 0.0
+
+    @property
+    def success(self) -> bool:
+        return bool(self.stages) and all(s.passed for s in self.stages.values()) and "action" in self.stages
+
+    @property
+    def failed_stage(self) -> str | None:
+        for name, outcome in self.stages.items():
+            if not outcome.passed:
+                return name
+        return None
+
+    def record(self, stage: str, passed: bool, reason: str = "", seconds: float = 0.0) -> bool:
+        self.stages[stage] = StageOutcome(passed, reason, round(seconds, 4))
+        return passed
+
+    def to_json(self) -> str:
+        data = dc.asdict(self)
+        data["success"] = self.success
+        return json.dumps(data)
+
+    @classmethod
+    def from_dict(cls, data: dict) -> TrialRecord:
+        data = dict(data)
+        data.pop("success", None)
+        data["stages"] = {k: StageOutcome(**v) for k, v in data.get("stages", {}).items()}
+        return cls(**data)
+
+
+def read_records(path: Path) -> list[TrialRecord]:
+    """All complete records in a trials.jsonl; a torn last line (killed mid-write) is ignored."""
+    if not path.exists():
+        return []
+    records = []
+    lines = path.read_text().splitlines()
+    for number, line in enumerate(lines, start=1):
+        if not line.strip():
+            continue
+        try:
+            records.append(TrialRecord.from_dict(json.loads(line)))
+        except (json.JSONDecodeError, TypeError) as error:
+            if number == len(lines):
+                break
+            raise FgDrakeError(f"{path}:{number}: not a trial record ({error})") from None
+    return records
+
+
+def append_record(path: Path, record: TrialRecord) -> None:
+    """Append one record and flush it to disk before the next trial starts."""
+    with path.open("a") as stream:
+        stream.write(record.to_json() + "\n")
+        stream.flush()

@@ -1,0 +1,64 @@
+"""Run a scenario's trials: progress, one JSON line per finished trial, a summary, and resume after a kill."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from pydrake.geometry import Meshcat, MeshcatParams
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+from fg_drake.scenario import Scenario
+from fg_drake.trials.pick import TrialSetup, run_pick_trial
+from fg_drake.trials.records import TrialRecord, append_record, read_records
+from fg_drake.trials.tally import print_tally, tally
+
+RECORDS_FILE, SUMMARY_FILE = "trials.jsonl", "summary.json"
+
+
+def start_meshcat() -> Meshcat:
+    """Meshcat bound to localhost only."""
+    params = MeshcatParams()
+    params.host = "localhost"
+    return Meshcat(params)
+
+
+def _resume(path: Path) -> list[TrialRecord]:
+    """Finished records; a torn last line from a killed run is dropped from the file too."""
+    records = read_records(path)
+    if path.exists() and len([l for l in path.read_text().splitlines() if l.strip()]) != len(records):
+        path.write_text("".join(r.to_json() + "\n" for r in records))
+    return records
+
+
+def run_trials(
+    scenario: Scenario, out_dir: Path, meshcat: Meshcat | None = None, console: Console | None = None
+) -> dict:
+    """Run trials 0..count-1 that are not yet in ``out_dir``/trials.jsonl; return the summary."""
+    console = console or Console()
+    out_dir.mkdir(parents=True, exist_ok=True)
+    records_path = out_dir / RECORDS_FILE
+    records = _resume(records_path)
+    done = {r.trial for r in records}
+    todo = [i for i in range(scenario.trials.count) if i not in done]
+    if done:
+        console.print(f"resuming: {len(done)} trials already in {records_path}, {len(todo)} to run")
+    setup = TrialSetup.create(scenario, out_dir / "cache")
+    columns = (TextColumn("[bold]trials"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(), TextColumn("{task.description}"))
+    with Progress(*columns, console=console, transient=False) as progress:
+        task = progress.add_task("", total=len(todo))
+        for index in todo:
+            if meshcat is not None:
+                meshcat.Delete()
+            record = run_pick_trial(setup, index, meshcat)
+            append_record(records_path, record)
+            records.append(record)
+            wins = sum(r.success for r in records)
+            progress.update(task, advance=1, description=f"success {wins}/{len(records)}")
+    records.sort(key=lambda r: r.trial)
+    summary = {"scenario": scenario.source_path, "seed": scenario.random_seed, "settings": tally(records)}
+    (out_dir / SUMMARY_FILE).write_text(json.dumps(summary, indent=2))
+    print_tally(summary["settings"], f"{Path(scenario.source_path).name} (seed {scenario.random_seed})", console)
+    console.print(f"records: {records_path}\nsummary: {out_dir / SUMMARY_FILE}")
+    return summary

@@ -1,0 +1,62 @@
+"""Stage-by-stage tallies of trial records, in the form of the paper's tables (successes out of N per stage)."""
+
+from __future__ import annotations
+
+from collections import Counter
+
+from rich.console import Console
+from rich.table import Table
+
+from fg_drake.trials.records import STAGES, TrialRecord
+
+
+def tally(records: list[TrialRecord]) -> dict:
+    """Counts per setting: trials, passes per stage (a stage a trial never reached counts as not passed),
+    successes, and failure reasons by stage."""
+    settings: dict[str, dict] = {}
+    for record in records:
+        entry = settings.setdefault(
+            record.setting,
+            {"trials": 0, "passed": Counter(), "success": 0, "failures": Counter(), "wall_seconds": 0.0},
+        )
+        entry["trials"] += 1
+        entry["wall_seconds"] += record.wall_seconds
+        for stage, outcome in record.stages.items():
+            if outcome.passed:
+                entry["passed"][stage] += 1
+        entry["success"] += int(record.success)
+        failed = record.failed_stage
+        if failed:
+            entry["failures"][f"{failed}: {record.stages[failed].reason}"] += 1
+    summary = {}
+    for setting, entry in settings.items():
+        n = entry["trials"]
+        stages_seen = [s for s in STAGES if any(s in r.stages for r in records if r.setting == setting)]
+        summary[setting] = {
+            "trials": n,
+            "stages": {s: entry["passed"][s] for s in stages_seen},
+            "success": entry["success"],
+            "success_rate": entry["success"] / n if n else 0.0,
+            "mean_wall_seconds": entry["wall_seconds"] / n if n else 0.0,
+            "failures": dict(entry["failures"].most_common()),
+        }
+    return summary
+
+
+def print_tally(summary: dict, title: str, console: Console | None = None) -> None:
+    """One row per setting, one column per stage: passes / trials (percent)."""
+    console = console or Console()
+    stages = [s for s in STAGES if any(s in entry["stages"] for entry in summary.values())]
+    table = Table(title=title)
+    table.add_column("setting")
+    for stage in stages:
+        table.add_column(stage.capitalize(), justify="right")
+    table.add_column("Success", justify="right")
+    for setting, entry in summary.items():
+        n = entry["trials"]
+        cells = [f"{entry['stages'].get(s, 0)}/{n} ({100 * entry['stages'].get(s, 0) / n:.0f}%)" for s in stages]
+        table.add_row(setting, *cells, f"{entry['success']}/{n} ({100 * entry['success_rate']:.0f}%)")
+    console.print(table)
+    for setting, entry in summary.items():
+        if entry["failures"]:
+            console.print(f"[bold]{setting}[/bold] failures: " + "; ".join(f"{k} ×{v}" for k, v in entry["failures"].items()))

@@ -1,0 +1,153 @@
+"""Evaluator shapes, ablation switches, shared fast/faithful interface, score range, gradients, and that
+scoring many grasps against one object encoding equals scoring them one at a time."""
+
+from dataclasses import replace
+
+import pytest
+import torch
+
+from fg_drake.errors import FgDrakeError
+from fg_drake.learning.baselines import LEARNED, KnownConcepts, build_model
+from fg_drake.learning.evaluator import (
+    ABLATIONS, PRESETS, config_from_dict, config_to_dict, count_parameters, foundationgrasp, preset,
+)
+from fg_drake.learning.pointnet2 import ball_query, farthest_point_indices
+from learning_doubles import random_grasps, random_inputs, tiny_config
+
+KNOWN = KnownConcepts(("mug", "knife"), ("pour", "cut"), (("mug", "pour"), ("knife", "cut")))
+
+
+@pytest.mark.parametrize("name", ["fast", "faithful"])
+def test_shapes_and_score_range(name):
+    torch.manual_seed(0)
+    config = tiny_config(name)
+    model = foundationgrasp(config).eval()
+    objects, X_OG = random_inputs(config, 3), random_grasps(3, 5)
+    with torch.no_grad():
+        logits = model.score_grasps(model.encode_object(objects), X_OG)
+        single = model(objects, X_OG[:, 0])
+    assert logits.shape == (3, 5) and single.shape == (3,)
+    scores = torch.sigmoid(logits)
+    assert ((scores >= 0) & (scores <= 1)).all() and torch.isfinite(logits).all()
+
+
+@pytest.mark.parametrize("name", ["fast", "faithful"])
+def test_object_encoding_reuse_equals_one_by_one(name):
+    torch.manual_seed(1)
+    config = tiny_config(name)
+    model = foundationgrasp(config).eval()
+    objects, X_OG = random_inputs(config, 2, seed=3), random_grasps(2, 6, seed=4)
+    with torch.no_grad():
+        together = model.score_grasps(model.encode_object(objects), X_OG)
+        apart = torch.stack([model(objects, X_OG[:, g]) for g in range(X_OG.shape[1])], dim=1)
+    torch.testing.assert_close(together, apart, rtol=1e-4, atol=1e-5)
+
+
+@pytest.mark.parametrize("ablation", sorted(ABLATIONS))
+def test_ablation_switches_change_the_model(ablation):
+    torch.manual_seed(0)
+    base_config = tiny_config("fast")
+    config = replace(base_config, **ABLATIONS[ablation])
+    model = foundationgrasp(config).eval()
+    objects = random_inputs(config, 2)
+    with torch.no_grad():
+        logits = model.score_grasps(model.encode_object(objects), random_grasps(2, 3))
+    assert logits.shape == (2, 3)
+    if ablation == "no_semantic":
+        assert model.context is None
+    if ablation == "no_geometric":
+        assert model.geometry.branch is None
+    if ablation.startswith("fusion_"):
+        kinds = {m.kind for m in model.modules() if hasattr(m, "kind")}
+        assert config.fusion in kinds
+    if ablation in ("no_object_knowledge", "no_task_knowledge"):
+        # the switched-off knowledge no longer influences the score
+        other = random_inputs(config, 2, seed=9)
+        changed = random_inputs(config, 2)
+        field = "object_semantic" if ablation == "no_object_knowledge" else "task_semantic"
+        geo = "object_geometric" if ablation == "no_object_knowledge" else "task_geometric"
+        setattr(changed, field, getattr(other, field))
+        setattr(changed, geo, getattr(other, geo))
+        X = random_grasps(2, 3)
+        with torch.no_grad():
+            a = model.score_grasps(model.encode_object(objects), X)
+            b = model.score_grasps(model.encode_object(changed), X)
+        torch.testing.assert_close(a, b)
+
+
+def test_knowledge_influences_the_full_model():
+    torch.manual_seed(0)
+    config = tiny_config("fast")
+    model = foundationgrasp(config).eval()
+    objects, changed = random_inputs(config, 2), random_inputs(config, 2)
+    changed.task_semantic = random_inputs(config, 2, seed=5).task_semantic
+    changed.points, changed.image = objects.points, objects.image
+    for name in ("instruction", "object_semantic", "object_geometric", "task_geometric"):
+        setattr(changed, name, getattr(objects, name))
+    X = random_grasps(2, 3)
+    with torch.no_grad():
+        assert not torch.allclose(model.score_grasps(model.encode_object(objects), X),
+                                  model.score_grasps(model.encode_object(changed), X))
+
+
+@pytest.mark.parametrize("name", ["fast", "faithful"])
+@pytest.mark.parametrize("method", LEARNED)
+def test_gradients_flow_for_every_method(name, method):
+    torch.manual_seed(0)
+    config = tiny_config(name)
+    model = build_model(method, config, KNOWN, (torch.randn(2, config.text_dim), torch.randn(2, config.text_dim)))
+    model.train()
+    objects = random_inputs(config, 4)
+    loss = torch.nn.functional.binary_cross_entropy_with_logits(
+        model(objects, random_grasps(4, 1)[:, 0]), torch.tensor([1.0, 0.0, 1.0, 0.0]))
+    loss.backward()
+    grads = [p.grad for p in model.parameters() if p.requires_grad]
+    assert all(g is not None and torch.isfinite(g).all() for g in grads)
+    assert sum(float(g.abs().sum()) for g in grads) > 0
+    # the head and the point encoder both learn
+    assert float(model.head[0].weight.grad.abs().sum()) > 0
+    first_conv = model.geometry.backbone.sa1.mlps[0][0].weight
+    assert float(first_conv.grad.abs().sum()) > 0
+
+
+def test_gcn_links_novel_nodes():
+    torch.manual_seed(0)
+    config = tiny_config("fast")
+    vectors = (torch.randn(2, config.text_dim), torch.randn(2, config.text_dim))
+    model = build_model("gcngrasp_ow", config, KNOWN, vectors).eval()
+    objects = random_inputs(config, 3)
+    objects.class_ids = torch.tensor([1, 0, 0])  # two novel classes, identical names -> one node
+    objects.class_words = torch.stack([vectors[0][0], vectors[0][1] + 0.01, vectors[0][1] + 0.01])
+    objects.task_ids = torch.tensor([1, 2, 2])
+    objects.task_words = torch.stack([vectors[1][0], vectors[1][1], vectors[1][1]])
+    context = model.context(objects)
+    assert context.shape == (3, model.context.out_dim)
+    torch.testing.assert_close(context[1], context[2])
+
+
+def test_presets_and_config_round_trip():
+    for name in PRESETS:
+        config = preset(name, ("fusion_film",))
+        assert config_from_dict(config_to_dict(config)) == config
+    assert preset("faithful").num_points == 4096 and preset("fast").num_points == 1024
+    faithful = foundationgrasp(preset("faithful"))
+    assert 2_000_000 < count_parameters(faithful) < 5_000_000
+    with pytest.raises(FgDrakeError):
+        preset("huge")
+    with pytest.raises(FgDrakeError):
+        preset("fast", ("no_such_ablation",))
+    with pytest.raises(FgDrakeError):
+        preset("fast", fusion="sum")
+
+
+def test_pointnet_primitives():
+    torch.manual_seed(0)
+    xyz = torch.rand(2, 50, 3)
+    index = farthest_point_indices(xyz, 10)
+    assert index.shape == (2, 10) and len(set(index[0].tolist())) == 10
+    centres = xyz[:, :4]
+    group = ball_query(xyz, centres, 0.3, 8)
+    assert group.shape == (2, 4, 8)
+    dist = torch.cdist(centres, xyz)
+    picked = torch.gather(dist, 2, group)
+    assert (picked <= 0.3 + 1e-6).all()

@@ -1,0 +1,176 @@
+"""SDF export: files, mass properties, convex-hull cache, part labels in rendered images, and a SAP squeeze."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import trimesh
+
+from fg_drake.grasping import gripper
+from fg_drake.objects import sdf_export
+from fg_drake.objects.custom import load_custom_object
+from fg_drake.objects.model import AnnotatedObject
+from fg_drake.objects.sdf_export import (
+    MAX_HULLS_PER_PART,
+    PART_LABEL_BASE,
+    assign_part_labels,
+    export_sdf,
+    mass_properties,
+    read_part_table,
+)
+from fg_drake.paths import models_dir
+
+
+@pytest.fixture(scope="module")
+def cup():
+    return load_custom_object(models_dir() / "custom_objects" / "example_cup")
+
+
+@pytest.fixture(scope="module")
+def cup_sdf(cup, tmp_path_factory):
+    return export_sdf(cup, tmp_path_factory.mktemp("export"))
+
+
+def _plant(sdf, time_step=0.0):
+    from pydrake.all import AddMultibodyPlant, DiagramBuilder, MultibodyPlantConfig, Parser
+
+    builder = DiagramBuilder()
+    config = MultibodyPlantConfig(
+        time_step=time_step, discrete_contact_approximation="sap", contact_model="hydroelastic_with_fallback"
+    )
+    plant, scene_graph = AddMultibodyPlant(config, builder)
+    (model,) = Parser(plant).AddModels(str(sdf))
+    return builder, plant, scene_graph, model
+
+
+def test_export_writes_sdf_meshes_and_part_table(cup, cup_sdf):
+    folder = cup_sdf.parent
+    assert cup_sdf.name == "mug_example_cup.sdf"
+    table = read_part_table(cup_sdf)
+    assert [(e.name, e.label_offset) for e in table] == [("body", 0), ("handle", 1)]
+    sidecar = json.loads((folder / "mug_example_cup.parts.json").read_text())
+    assert sidecar["class_name"] == "mug" and sidecar["annotated"]
+    for row in sidecar["parts"]:
+        assert 1 <= row["hulls"] <= MAX_HULLS_PER_PART
+    assert len(list((folder / "hulls").glob("*.obj"))) == sum(r["hulls"] for r in sidecar["parts"])
+
+
+def test_drake_parses_the_model_with_exact_mass_properties(cup, cup_sdf):
+    _, plant, scene_graph, model = _plant(cup_sdf)
+    plant.Finalize()
+    (body_index,) = plant.GetBodyIndices(model)
+    body = plant.get_body(body_index)
+    mass, p_OScm, inertia = mass_properties(cup)
+    spatial = body.default_spatial_inertia()
+    assert spatial.get_mass() == pytest.approx(0.3) == pytest.approx(mass)
+    np.testing.assert_allclose(spatial.get_com(), p_OScm, atol=1e-9)
+    I_Bcm = spatial.Shift(spatial.get_com()).CalcRotationalInertia().CopyToFullMatrix3()
+    np.testing.assert_allclose(I_Bcm, inertia, rtol=1e-6, atol=1e-12)
+    assert np.all(np.linalg.eigvalsh(inertia) > 0)
+    sidecar = json.loads(sdf_export.sidecar_path(cup_sdf).read_text())
+    assert len(plant.GetCollisionGeometriesForBody(body)) == sum(r["hulls"] for r in sidecar["parts"])
+    assert len(plant.GetVisualGeometriesForBody(body)) == 2
+
+
+def test_reexport_uses_the_hull_cache(tmp_path, monkeypatch):
+    monkeypatch.setenv("FG_DRAKE_CACHE", str(tmp_path / "cache"))
+    box = AnnotatedObject("brick", "0", {"whole": trimesh.creation.box([0.05, 0.03, 0.02])}, annotated=False)
+    first = export_sdf(box, tmp_path / "a")
+    assert len(list((tmp_path / "cache" / "coacd").glob("*.npz"))) == 1
+
+    def no_decomposition(*args, **kwargs):
+        raise AssertionError("convex decomposition ran again despite the cache")
+
+    monkeypatch.setattr(sdf_export._import_coacd(), "run_coacd", no_decomposition)
+    second = export_sdf(box, tmp_path / "b")
+    assert sorted(p.name for p in (second.parent / "hulls").iterdir()) == sorted(
+        p.name for p in (first.parent / "hulls").iterdir()
+    )
+
+
+def test_part_labels_come_back_from_a_rendered_label_image(cup_sdf):
+    from pydrake.all import (
+        CameraInfo,
+        ClippingRange,
+        ColorRenderCamera,
+        MakeRenderEngineVtk,
+        RenderCameraCore,
+        RenderEngineVtkParams,
+        RigidTransform,
+    )
+
+    from fg_drake.objects.render import look_at
+
+    builder, plant, scene_graph, model = _plant(cup_sdf)
+    plant.WeldFrames(plant.world_frame(), plant.GetBodyByName("mug_example_cup").body_frame())
+    plant.Finalize()
+    labels = assign_part_labels(plant, scene_graph, model, cup_sdf, first_label=2000)
+    assert labels == {2000: "body", 2001: "handle"}
+    scene_graph.AddRenderer("vtk", MakeRenderEngineVtk(RenderEngineVtkParams()))
+    diagram = builder.Build()
+    context = scene_graph.GetMyContextFromRoot(diagram.CreateDefaultContext())
+    query = scene_graph.get_query_output_port().Eval(context)
+    camera = ColorRenderCamera(
+        RenderCameraCore("vtk", CameraInfo(64, 48, np.pi / 3), ClippingRange(0.01, 5.0), RigidTransform()), False
+    )
+    # Looking at the handle side (+x) from above: both parts are in view.
+    X_WC = RigidTransform(look_at(np.array([0.3, -0.1, 0.2]), np.array([0.02, 0.0, 0.05])))
+    image = np.array(query.RenderLabelImage(camera, scene_graph.model_inspector().world_frame_id(), X_WC).data)
+    seen = set(np.unique(image)) & set(labels)
+    assert seen == {2000, 2001}
+    assert PART_LABEL_BASE == 1000  # the default leaves Drake's body-index labels below it untouched
+
+
+def _squeeze_drop(sdf, force: float, seconds: float = 0.3) -> float:
+    """Two 2F-85 pad boxes on world-fixed slides squeeze the free object at mid-height; returns its drop (m)."""
+    from pydrake.all import (
+        AddCompliantHydroelasticProperties,
+        AddContactMaterial,
+        Box,
+        CoulombFriction,
+        PrismaticJoint,
+        ProximityProperties,
+        RigidTransform,
+        Simulator,
+        SpatialInertia,
+    )
+
+    builder, plant, _, model = _plant(sdf, time_step=0.002)
+    pads = plant.AddModelInstance("pads")
+    size = [gripper.PAD_WIDTH, gripper.PAD_THICKNESS, gripper.PAD_LENGTH]  # the pads close along y_W
+    for sign in (+1, -1):
+        pad = plant.AddRigidBody(f"pad{sign}", pads, SpatialInertia.SolidBoxWithMass(0.05, *size))
+        props = ProximityProperties()
+        AddContactMaterial(dissipation=5.0, friction=CoulombFriction(1.0, 1.0), properties=props)
+        AddCompliantHydroelasticProperties(0.004, 1e7, props)
+        plant.RegisterCollisionGeometry(pad, RigidTransform(), Box(*size), "pad", props)
+        slide = plant.AddJoint(PrismaticJoint(f"slide{sign}", plant.world_frame(), pad.body_frame(), [0, 1, 0]))
+        slide.set_default_translation(sign * (0.04 + size[1] / 2 + 0.001))
+        plant.AddJointActuator(f"squeeze{sign}", slide)
+    plant.Finalize()
+    simulator = Simulator(builder.Build())
+    context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+    body = plant.GetBodyByName("mug_example_cup")
+    plant.SetFreeBodyPose(context, body, RigidTransform([0.0, 0.0, -0.05]))  # pads at the cup's mid-height
+    plant.get_actuation_input_port().FixValue(context, np.array([-force, force]))
+    simulator.AdvanceTo(seconds)
+    return -0.05 - plant.EvalBodyPoseInWorld(context, body).translation()[2]
+
+
+def test_pads_hold_the_exported_hulls_with_sap(cup_sdf):
+    assert _squeeze_drop(cup_sdf, force=20.0) < 0.002  # 20 N per pad at mu 0.5 holds 0.3 kg
+    assert _squeeze_drop(cup_sdf, force=0.0) > 0.2  # and without squeezing it falls
+
+
+@pytest.mark.slow  # convex decomposition of a catalog mug takes seconds on a first (uncached) run
+def test_catalog_mug_exports_and_parses(tmp_path):
+    catalog = pytest.importorskip("fg_drake.objects.catalog")
+    obj = catalog.generate("mug", 0)
+    sdf = export_sdf(obj, tmp_path)
+    _, plant, _, model = _plant(sdf)
+    plant.Finalize()
+    assert [e.name for e in read_part_table(sdf)] == list(obj.parts)
+    (body_index,) = plant.GetBodyIndices(model)
+    assert plant.get_body(body_index).default_mass() == pytest.approx(obj.total_mass())

@@ -1,0 +1,73 @@
+"""Scenario loading: defaults, overrides, and one clear error naming the file, line and key for bad input."""
+
+from pathlib import Path
+
+import pytest
+
+from fg_drake.cli import main
+from fg_drake.errors import ScenarioError
+from fg_drake.paths import scenarios_dir
+from fg_drake.scenario import Scenario, load_scenario
+
+
+def write(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "scenario.yaml"
+    path.write_text(text)
+    return path
+
+
+def test_quickstart_loads_with_defaults():
+    scenario = load_scenario(scenarios_dir() / "quickstart.yaml")
+    assert isinstance(scenario, Scenario)
+    assert scenario.plant_config.discrete_contact_approximation == "sap"
+    assert "wrist" in scenario.cameras and scenario.cameras["wrist"].depth
+    assert [o.name for o in scenario.objects] == ["box", "can", "block", "bottle"]
+    assert len(scenario.directives) >= 4
+
+
+def test_overrides_apply(tmp_path):
+    scenario = load_scenario(write(tmp_path, "random_seed: 1\n"), {"trials.count": 3, "random_seed": 5})
+    assert scenario.trials.count == 3 and scenario.random_seed == 5
+
+
+@pytest.mark.parametrize(
+    "text, expected",
+    [
+        ("trials:\n  count: 3\n  hold_secs: 2\n", ["scenario.yaml:3", "trials.hold_secs", "hold_seconds"]),
+        ("objects:\n  - name: a\n    sise: [1, 2, 3]\n", ["scenario.yaml:3", "objects[0].sise"]),
+        ("trials:\n  count: many\n", ["scenario.yaml:2", "trials.count", "int", "many"]),
+        ("plant_config:\n  time_stepp: 0.001\n", ["scenario.yaml:2", "plant_config.time_stepp"]),
+        ("objects:\n  - name: a\n    shape: cone\n", ["objects[0]", "shape", "cone"]),
+        ("objects:\n  - name: a\n    shape: cylinder\n    size: [0.1]\n", ["objects[0]", "size", "2 positive"]),
+        ("robot:\n  grip_force: 500\n", ["robot.grip_force", "500"]),
+        ("cameras:\n  wrist:\n    widht: 640\n", ["scenario.yaml:3", "cameras.wrist.widht"]),
+        ("- 1\n- 2\n", ["top level must be a mapping"]),
+    ],
+)
+def test_bad_input_names_the_key(tmp_path, text, expected):
+    path = write(tmp_path, text)
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(path)
+    message = str(info.value)
+    assert str(path) in message
+    for part in expected:
+        assert part in message
+
+
+def test_cli_exits_2_with_one_line(tmp_path, capsys):
+    path = write(tmp_path, "trials:\n  cout: 3\n")
+    assert main(["run", str(path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "trials.cout" in err[0] and str(path) in err[0]
+
+
+def test_missing_file_is_an_error(tmp_path, capsys):
+    assert main(["run", str(tmp_path / "nope.yaml")]) == 2
+    assert "not found" in capsys.readouterr().err
+
+
+def test_scenario_reference_is_current():
+    from fg_drake.scenario_reference import reference
+
+    path = Path(__file__).resolve().parents[1] / "docs" / "scenario.md"
+    assert path.read_text() == reference(), "regenerate: python -m fg_drake.scenario_reference > docs/scenario.md"

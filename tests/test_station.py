@@ -1,0 +1,58 @@
+"""The station diagram: ports, cameras that see the object, drivers that hold the arm, and a whole pick trial."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fg_drake.paths import scenarios_dir
+from fg_drake.scenario import load_scenario
+from fg_drake.trials.pick import TrialSetup, _build_sim, run_pick_trial
+
+
+@pytest.fixture(scope="module")
+def setup(tmp_path_factory):
+    scenario = load_scenario(scenarios_dir() / "quickstart.yaml")
+    return TrialSetup.create(scenario, tmp_path_factory.mktemp("cache"))
+
+
+def test_station_ports_and_images(setup):
+    sim, names = _build_sim(setup, np.random.default_rng(0), None)
+    diagram = sim.station.diagram
+    for port in ("arm.desired_state", "gripper.command_width", "gripper.command_force"):
+        assert diagram.HasInputPort(port)
+    for port in ("arm.state", "gripper.state", "gripper.measured_width", "wrist.color", "wrist.depth",
+                 "wrist.label", "wrist.pose", "body_poses", "contact_results"):
+        assert diagram.HasOutputPort(port)
+    sim.advance(0.3)
+    depth = np.array(sim.output("wrist.depth").data)[..., 0]
+    label = np.array(sim.output("wrist.label").data)[..., 0]
+    assert depth.shape == (480, 640)
+    assert np.isfinite(depth).mean() > 0.5  # the table fills most of the view
+    plant = sim.station.plant
+    body = plant.GetBodyByName(sim.station.scene_objects[0].body_name, sim.station.objects[names[0]])
+    assert (label == int(body.index())).sum() > 100  # the plant labels each body's pixels with its index
+
+
+def test_arm_holds_its_pose_under_gravity(setup):
+    sim, _ = _build_sim(setup, np.random.default_rng(1), None)
+    plant = sim.station.plant
+    q0 = plant.GetPositions(plant.GetMyContextFromRoot(sim.context), sim.station.arm)
+    sim.advance(1.0)
+    q1 = plant.GetPositions(plant.GetMyContextFromRoot(sim.context), sim.station.arm)
+    assert np.max(np.abs(q1 - q0)) < 2e-3
+
+
+def _stable(record) -> dict:
+    data = record.__dict__.copy()
+    data.pop("wall_seconds")
+    data["stages"] = {k: (v.passed, v.reason) for k, v in record.stages.items()}
+    return data
+
+
+def test_pick_trial_is_deterministic_and_recorded(setup):
+    first = run_pick_trial(setup, 3)
+    second = run_pick_trial(setup, 3)
+    assert _stable(first) == _stable(second)
+    assert set(first.stages) <= {"perception", "planning", "action"}
+    assert first.stages["perception"].passed and first.details["candidates"] > 0

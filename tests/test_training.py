@@ -1,0 +1,160 @@
+"""Training on a tiny synthetic dataset in the real on-disk format: the loss falls, resume continues
+identically, leaking splits and corrupt shards/checkpoints are refused with errors naming them."""
+
+import json
+from dataclasses import replace
+
+import numpy as np
+import pytest
+import torch
+
+from fg_drake.errors import FgDrakeError
+from fg_drake.learning.checkpoint import load_checkpoint
+from fg_drake.learning.dataset_format import read_index, read_shard, write_shard
+from fg_drake.learning.evaluate import evaluate_all, model_from_checkpoint, run_dir
+from fg_drake.learning.samples import AugmentConfig
+from fg_drake.learning.splits import Split, check_split, items, load_split, make_splits
+from fg_drake.learning.text_features import TextFeatures
+from fg_drake.learning.train import LAST_NAME, TrainConfig, Trainer, learning_rate_factor
+from learning_doubles import FixedKnowledge, HashingEncoder, instruction, synthetic_shard, tiny_config, \
+    write_synthetic_dataset
+
+TRAIN = TrainConfig(epochs=2, batch_size=8, lr=3e-3, max_samples_per_epoch=48, max_val_pairs=6,
+                    paragraphs_per_name=2, instructions_per_pair=2, augment=AugmentConfig(partial_prob=0.5))
+
+
+@pytest.fixture(scope="module")
+def dataset(tmp_path_factory):
+    return write_synthetic_dataset(tmp_path_factory.mktemp("simtaskgrasp"))
+
+
+@pytest.fixture(scope="module")
+def features():
+    return TextFeatures(HashingEncoder())
+
+
+def trainer(dataset, features, out, method="foundationgrasp", setting="instance", train=TRAIN, name="fast"):
+    return Trainer(method, method, setting, 0, dataset, run_dir(out, method, setting, 0), tiny_config(name),
+                   train, features, FixedKnowledge(), instruction)
+
+
+def test_dataset_round_trip(dataset):
+    index = read_index(dataset)
+    assert len(index.instances) == 10 and index.tasks == ("pour", "cut", "handover", "scoop")
+    shard = read_shard(dataset, index.instances[0], index.tasks)
+    assert shard.labels.dtype == np.int8 and shard.labels[0, 1] == -1
+    assert shard.num_views == 2 and len(shard.partial_cloud(0)) + len(shard.partial_cloud(1)) == 300
+
+
+def test_a_few_steps_reduce_the_loss(dataset, features, tmp_path):
+    config = replace(TRAIN, epochs=1, max_samples_per_epoch=None, augment=AugmentConfig(rotate=False))
+    run = trainer(dataset, features, tmp_path, train=config)
+    objects, X_OG, labels = run.collator([run.train_set[i] for i in range(24)])
+    loss_fn = torch.nn.BCEWithLogitsLoss()
+    run.model.train()
+    torch.manual_seed(0)
+    first = None
+    for _ in range(25):
+        loss = loss_fn(run.model(objects, X_OG), labels)
+        first = float(loss.detach()) if first is None else first
+        run.optimizer.zero_grad()
+        loss.backward()
+        run.optimizer.step()
+    assert float(loss.detach()) < 0.6 * first
+
+
+def test_resume_continues_identically(dataset, features, tmp_path):
+    straight = trainer(dataset, features, tmp_path / "a")
+    straight.run(progress=False)
+    first = trainer(dataset, features, tmp_path / "b", train=replace(TRAIN, epochs=1))
+    first.run(progress=False)
+    resumed = trainer(dataset, features, tmp_path / "b")
+    assert resumed.resume() and resumed.epoch == 1
+    resumed.run(progress=False)
+    for (name, a), (_, b) in zip(straight.model.state_dict().items(), resumed.model.state_dict().items()):
+        torch.testing.assert_close(a, b, msg=f"parameter {name} differs after resume")
+    log = (resumed.run_dir / "log.jsonl").read_text().splitlines()
+    assert [json.loads(line)["epoch"] for line in log] == [1, 2]
+    other = trainer(dataset, features, tmp_path / "b", train=replace(TRAIN, lr=1e-2))
+    with pytest.raises(FgDrakeError, match="train_config"):
+        other.resume()
+
+
+def test_checkpoint_rebuilds_the_model_and_evaluation_writes_tables(dataset, features, tmp_path):
+    runs = tmp_path / "runs"
+    for method in ("foundationgrasp", "sgn", "gcngrasp_ow"):
+        trainer(dataset, features, runs, method=method, train=replace(TRAIN, epochs=1)).run(progress=False)
+    model, meta = model_from_checkpoint(run_dir(runs, "gcngrasp_ow", "instance", 0) / "best.pt")
+    assert meta["method"] == "gcngrasp_ow" and not model.training
+    result = evaluate_all(dataset, runs, tmp_path / "eval", features, FixedKnowledge(), instruction,
+                          settings=("instance",), folds=(0,))
+    summary = result["summary"]
+    assert set(summary) == {"tag", "foundationgrasp", "sgn", "gcngrasp_ow"}
+    for entry in summary.values():
+        assert 0.0 <= entry["instance"]["instance"]["mean"] <= 1.0
+    for name in ("results.json", "map.png", "pr_instance.png"):
+        assert (tmp_path / "eval" / name).stat().st_size > 0
+
+
+def test_learning_rate_schedule():
+    factor = learning_rate_factor(TrainConfig())
+    assert factor(0) == 1.0
+    assert factor(20_000 // 32) == pytest.approx(0.7)
+    assert factor(10_000_000) == pytest.approx(0.1)
+
+
+def test_splits_are_disjoint_and_leaks_refused(dataset):
+    index = read_index(dataset)
+    splits = make_splits(index, seed=0)
+    assert make_splits(index, seed=0) == splits and make_splits(index, seed=1) != splits
+    for setting, folds in splits.items():
+        assert len(folds) == 4
+        tests = [set(f.test) for f in folds]
+        assert all(not (a & b) for i, a in enumerate(tests) for b in tests[i + 1:])
+    split = load_split(index, "class", 0)
+    test_classes = set(split.test)
+    train_pairs = items(split, index, "train")
+    assert all(index.instances[i].class_name not in test_classes for i, _ in train_pairs)
+    leaking = Split("class", 0, split.train + split.test[:1], split.val, split.test)
+    with pytest.raises(FgDrakeError, match="leaks"):
+        check_split(leaking, index)
+    with pytest.raises(FgDrakeError, match="unknown"):
+        check_split(Split("task", 0, ("fly",), ("cut",), ("pour",)), index)
+    (dataset / "bad").mkdir(exist_ok=True)
+    payload = json.loads((dataset / "splits.json").read_text())
+    payload["settings"]["instance"][0]["train"].append(payload["settings"]["instance"][0]["test"][0])
+    bad = dataset / "bad"
+    (bad / "splits.json").write_text(json.dumps(payload))
+    (bad / "index.json").write_text((dataset / "index.json").read_text())
+    with pytest.raises(FgDrakeError, match="leaks"):
+        load_split(read_index(bad), "instance", 0)
+
+
+def test_corrupt_or_missing_shard_is_named(dataset, tmp_path):
+    index = read_index(dataset)
+    record = index.instances[0]
+    copy = tmp_path / "copy"
+    rng = np.random.default_rng(0)
+    rec = write_shard(copy, synthetic_shard(record.class_name, record.instance_id, rng))
+    (copy / rec.shard).write_bytes(b"not a zip file")
+    with pytest.raises(FgDrakeError, match=str(copy / rec.shard)):
+        read_shard(copy, rec)
+    (copy / rec.shard).unlink()
+    with pytest.raises(FgDrakeError, match="missing"):
+        read_shard(copy, rec)
+    bad = synthetic_shard("mug", "mug_9", rng)
+    bad.labels = bad.labels[:, :2]
+    with pytest.raises(FgDrakeError, match="task columns"):
+        write_shard(copy, bad)
+
+
+def test_corrupt_or_missing_checkpoint_is_named(dataset, features, tmp_path):
+    run = trainer(dataset, features, tmp_path, train=replace(TRAIN, epochs=1))
+    run.run(progress=False)
+    path = run.run_dir / LAST_NAME
+    assert load_checkpoint(path)["meta"]["epoch"] == 1
+    path.write_bytes(path.read_bytes()[:100])
+    with pytest.raises(FgDrakeError, match=str(path)):
+        load_checkpoint(path)
+    with pytest.raises(FgDrakeError, match="missing"):
+        load_checkpoint(tmp_path / "none.pt")
