@@ -23,6 +23,7 @@ from pydrake.systems.sensors import CameraConfig
 from pydrake.visualization import VisualizationConfig
 
 from fg_drake.errors import ScenarioError
+from fg_drake.grasping.sampler import SamplerConfig
 
 ARM_JOINTS = tuple(f"joint_{i}" for i in range(1, 8))
 HOME_Q = (0.0, 0.26179939, np.pi, -2.26892803, 0.0, 0.95993109, np.pi / 2)
@@ -169,6 +170,7 @@ class Scenario:
     objects: list[ObjectConfig] = dc.field(default_factory=lambda: [ObjectConfig()])
     robot: RobotConfig = dc.field(default_factory=RobotConfig)
     workspace: WorkspaceConfig = dc.field(default_factory=WorkspaceConfig)
+    sampler: SamplerConfig = dc.field(default_factory=SamplerConfig)
     planning: PlanningConfig = dc.field(default_factory=PlanningConfig)
     trials: TrialsConfig = dc.field(default_factory=TrialsConfig)
     visualization: VisualizationConfig = dc.field(default_factory=VisualizationConfig)

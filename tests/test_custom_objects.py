@@ -37,7 +37,9 @@ def test_example_cup_loads_in_metres_with_parts_and_colours():
 
 def test_single_mesh_is_one_unannotated_part_with_density(tmp_path):
     box = trimesh.creation.box([4.0, 5.0, 6.0])  # cm
-    folder = _folder(tmp_path, {"class": "Brick", "mesh": "brick.stl", "units": "cm", "density": 2000}, {"brick.stl": box})
+    folder = _folder(
+        tmp_path, {"class": "Brick", "mesh": "brick.stl", "units": "cm", "density": 2000}, {"brick.stl": box}
+    )
     obj = load_custom_object(folder)
     assert obj.class_name == "brick" and list(obj.parts) == [WHOLE] and not obj.annotated
     assert obj.instance_id == folder.name
@@ -45,7 +47,11 @@ def test_single_mesh_is_one_unannotated_part_with_density(tmp_path):
 
 
 def test_scale_and_ply(tmp_path):
-    folder = _folder(tmp_path, {"class": "ball", "mesh": "ball.ply", "scale": 0.5}, {"ball.ply": trimesh.creation.icosphere(radius=0.1)})
+    folder = _folder(
+        tmp_path,
+        {"class": "ball", "mesh": "ball.ply", "scale": 0.5},
+        {"ball.ply": trimesh.creation.icosphere(radius=0.1)},
+    )
     assert load_custom_object(folder).bounds()[1][0] == pytest.approx(0.05, rel=1e-3)
 
 
@@ -57,7 +63,9 @@ def test_open_mesh_is_replaced_by_its_convex_hull_with_a_warning(tmp_path):
     folder = _folder(tmp_path, {"class": "tube", "parts": {"wall": "tube.obj"}}, {"tube.obj": tube})
     with pytest.warns(UserWarning, match="parts.wall.*convex hull"):
         obj = load_custom_object(folder)
-    assert obj.parts["wall"].is_watertight and obj.parts["wall"].volume == pytest.approx(np.pi * 0.03**2 * 0.1, rel=0.05)
+    assert obj.parts["wall"].is_watertight and obj.parts["wall"].volume == pytest.approx(
+        np.pi * 0.03**2 * 0.1, rel=0.05
+    )
 
 
 def test_inside_out_mesh_is_flipped(tmp_path):
@@ -75,7 +83,10 @@ BOX = trimesh.creation.box([0.05, 0.05, 0.05])
 @pytest.mark.parametrize(
     ("spec", "match"),
     [
-        ({"class": "x", "parts": {"body": "missing.obj"}}, r"key 'parts.body': mesh file .*missing.obj not found"),
+        (
+            {"class": "x", "parts": {"body": "missing.obj"}},
+            r"key 'parts.body': mesh file .*missing.obj not found",
+        ),
         ({"class": "x", "mesh": "box.obj", "units": "inch"}, r"key 'units': must be one of m, cm, mm"),
         ({"class": "x", "mesh": "box.obj", "units": "mm"}, r"key 'units': object is 5e-05 m across"),
         ({"class": "x", "mesh": "box.obj", "colour": {}}, r"key 'colour': unknown key"),
@@ -109,3 +120,15 @@ def test_missing_or_malformed_yaml(tmp_path):
     (tmp_path / "object.yaml").write_text("- just\n- a list\n")
     with pytest.raises(FgDrakeError, match="expected a mapping"):
         load_custom_object(tmp_path)
+
+
+def test_cli_shows_exports_and_views_a_custom_folder(tmp_path, capsys):
+    from fg_drake.cli import main
+
+    assert main(["objects", "show", str(EXAMPLE)]) == 0
+    assert "part handle" in capsys.readouterr().out
+    assert main(["objects", "export", str(EXAMPLE), "--out", str(tmp_path)]) == 0
+    assert (tmp_path / "mug_example_cup" / "mug_example_cup.sdf").is_file()
+    assert main(["objects", "view", str(EXAMPLE), "--seconds", "0.1"]) == 0
+    assert "localhost" in capsys.readouterr().out
+    assert main(["objects", "show", str(tmp_path / "nothing_here")]) == 2  # not a folder, not a class

@@ -5,14 +5,20 @@ from dataclasses import replace
 
 import pytest
 import torch
+from learning_doubles import random_grasps, random_inputs, tiny_config
 
 from fg_drake.errors import FgDrakeError
 from fg_drake.learning.baselines import LEARNED, KnownConcepts, build_model
 from fg_drake.learning.evaluator import (
-    ABLATIONS, PRESETS, config_from_dict, config_to_dict, count_parameters, foundationgrasp, preset,
+    ABLATIONS,
+    PRESETS,
+    config_from_dict,
+    config_to_dict,
+    count_parameters,
+    foundationgrasp,
+    preset,
 )
 from fg_drake.learning.pointnet2 import ball_query, farthest_point_indices
-from learning_doubles import random_grasps, random_inputs, tiny_config
 
 KNOWN = KnownConcepts(("mug", "knife"), ("pour", "cut"), (("mug", "pour"), ("knife", "cut")))
 
@@ -106,7 +112,7 @@ def test_gradients_flow_for_every_method(name, method):
     assert sum(float(g.abs().sum()) for g in grads) > 0
     # the head and the point encoder both learn
     assert float(model.head[0].weight.grad.abs().sum()) > 0
-    first_conv = model.geometry.backbone.sa1.mlps[0][0].weight
+    first_conv = model.geometry.backbone.sa1.mlps[0].layers[0].weight
     assert float(first_conv.grad.abs().sum()) > 0
 
 

@@ -9,8 +9,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from chat_server import ChatServer, Reply
+
 from fg_drake.errors import FgDrakeError
 from fg_drake.knowledge import cli as knowledge_cli
 from fg_drake.knowledge.base import KnowledgeBase, build_knowledge_base, shipped_base_dir

@@ -7,8 +7,8 @@ import logging
 import time
 
 import pytest
-
 from chat_server import ChatServer, Reply, completion
+
 from fg_drake.errors import FgDrakeError
 from fg_drake.knowledge.llm import ChatClient, LLMConfig
 

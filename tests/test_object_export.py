@@ -58,7 +58,7 @@ def test_export_writes_sdf_meshes_and_part_table(cup, cup_sdf):
 
 
 def test_drake_parses_the_model_with_exact_mass_properties(cup, cup_sdf):
-    _, plant, scene_graph, model = _plant(cup_sdf)
+    _, plant, _, model = _plant(cup_sdf)
     plant.Finalize()
     (body_index,) = plant.GetBodyIndices(model)
     body = plant.get_body(body_index)
@@ -83,11 +83,22 @@ def test_reexport_uses_the_hull_cache(tmp_path, monkeypatch):
     def no_decomposition(*args, **kwargs):
         raise AssertionError("convex decomposition ran again despite the cache")
 
-    monkeypatch.setattr(sdf_export._import_coacd(), "run_coacd", no_decomposition)
+    monkeypatch.setattr(sdf_export, "_decompose_piece", no_decomposition)
     second = export_sdf(box, tmp_path / "b")
     assert sorted(p.name for p in (second.parent / "hulls").iterdir()) == sorted(
         p.name for p in (first.parent / "hulls").iterdir()
     )
+
+
+def test_a_crashing_decomposition_falls_back_to_the_convex_hull(tmp_path, monkeypatch):
+    monkeypatch.setenv("FG_DRAKE_CACHE", str(tmp_path / "cache"))
+    tried = []
+    monkeypatch.setattr(sdf_export, "_decompose_isolated", lambda mesh, t, n, mode: tried.append(mode))
+    torus = trimesh.creation.torus(major_radius=0.04, minor_radius=0.01)
+    with pytest.warns(UserWarning, match="CoACD failed"):  # the torus is not convex: CoACD is tried
+        (hull,) = sdf_export.convex_hulls(torus)
+    assert tried == ["auto", "on"]
+    assert hull.volume == pytest.approx(torus.convex_hull.volume)
 
 
 def test_part_labels_come_back_from_a_rendered_label_image(cup_sdf):
@@ -113,11 +124,14 @@ def test_part_labels_come_back_from_a_rendered_label_image(cup_sdf):
     context = scene_graph.GetMyContextFromRoot(diagram.CreateDefaultContext())
     query = scene_graph.get_query_output_port().Eval(context)
     camera = ColorRenderCamera(
-        RenderCameraCore("vtk", CameraInfo(64, 48, np.pi / 3), ClippingRange(0.01, 5.0), RigidTransform()), False
+        RenderCameraCore("vtk", CameraInfo(64, 48, np.pi / 3), ClippingRange(0.01, 5.0), RigidTransform()),
+        False,
     )
     # Looking at the handle side (+x) from above: both parts are in view.
     X_WC = RigidTransform(look_at(np.array([0.3, -0.1, 0.2]), np.array([0.02, 0.0, 0.05])))
-    image = np.array(query.RenderLabelImage(camera, scene_graph.model_inspector().world_frame_id(), X_WC).data)
+    image = np.array(
+        query.RenderLabelImage(camera, scene_graph.model_inspector().world_frame_id(), X_WC).data
+    )
     seen = set(np.unique(image)) & set(labels)
     assert seen == {2000, 2001}
     assert PART_LABEL_BASE == 1000  # the default leaves Drake's body-index labels below it untouched
@@ -137,7 +151,7 @@ def _squeeze_drop(sdf, force: float, seconds: float = 0.3) -> float:
         SpatialInertia,
     )
 
-    builder, plant, _, model = _plant(sdf, time_step=0.002)
+    builder, plant, _, _ = _plant(sdf, time_step=0.002)
     pads = plant.AddModelInstance("pads")
     size = [gripper.PAD_WIDTH, gripper.PAD_THICKNESS, gripper.PAD_LENGTH]  # the pads close along y_W
     for sign in (+1, -1):
@@ -146,7 +160,9 @@ def _squeeze_drop(sdf, force: float, seconds: float = 0.3) -> float:
         AddContactMaterial(dissipation=5.0, friction=CoulombFriction(1.0, 1.0), properties=props)
         AddCompliantHydroelasticProperties(0.004, 1e7, props)
         plant.RegisterCollisionGeometry(pad, RigidTransform(), Box(*size), "pad", props)
-        slide = plant.AddJoint(PrismaticJoint(f"slide{sign}", plant.world_frame(), pad.body_frame(), [0, 1, 0]))
+        slide = plant.AddJoint(
+            PrismaticJoint(f"slide{sign}", plant.world_frame(), pad.body_frame(), [0, 1, 0])
+        )
         slide.set_default_translation(sign * (0.04 + size[1] / 2 + 0.001))
         plant.AddJointActuator(f"squeeze{sign}", slide)
     plant.Finalize()
@@ -174,3 +190,28 @@ def test_catalog_mug_exports_and_parses(tmp_path):
     assert [e.name for e in read_part_table(sdf)] == list(obj.parts)
     (body_index,) = plant.GetBodyIndices(model)
     assert plant.get_body(body_index).default_mass() == pytest.approx(obj.total_mass())
+
+
+@pytest.mark.parametrize("source", ["example_cup", "catalog mug"])
+def test_stable_poses_rest_on_the_table_with_the_centre_of_mass_over_the_support(cup, source):
+    from scipy.spatial import Delaunay
+
+    from fg_drake.objects.stable_poses import stable_poses
+
+    obj = (
+        cup if source == "example_cup" else pytest.importorskip("fg_drake.objects.catalog").generate("mug", 0)
+    )
+    mesh = obj.combined_mesh()
+    poses = stable_poses(obj, n_max=4)
+    assert 1 <= len(poses) <= 4
+    probabilities = [p for _, p in poses]
+    assert sum(probabilities) == pytest.approx(1.0) and probabilities == sorted(probabilities, reverse=True)
+    assert any(X_TO[2, 2] > 0.999 for X_TO, _ in poses)  # standing upright is one of them
+    for X_TO, _ in poses:
+        np.testing.assert_allclose(X_TO[:3, :3] @ X_TO[:3, :3].T, np.eye(3), atol=1e-9)
+        p_TV = trimesh.transform_points(mesh.vertices, X_TO)
+        assert p_TV[:, 2].min() == pytest.approx(0.0, abs=1e-9)
+        p_TScm = trimesh.transform_points([mesh.center_mass], X_TO)[0]
+        np.testing.assert_allclose(p_TScm[:2], 0.0, atol=1e-9)
+        support = p_TV[p_TV[:, 2] < 1e-4, :2]
+        assert Delaunay(support).find_simplex(p_TScm[:2]) >= 0  # statically stable: CoM over the support

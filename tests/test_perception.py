@@ -9,7 +9,7 @@ from pydrake.math import RigidTransform
 from pydrake.systems.sensors import CameraInfo
 
 from fg_drake.errors import FgDrakeError
-from fg_drake.perception.cloud import Intrinsics, add_depth_noise, crop, depth_to_cloud
+from fg_drake.perception.cloud import Cloud, Intrinsics, add_depth_noise, crop, depth_to_cloud
 from fg_drake.perception.segmentation import (
     above_plane,
     cluster,
@@ -79,17 +79,19 @@ def test_depth_noise_has_the_d435_rms() -> None:
     np.testing.assert_array_equal(noisy, add_depth_noise(depth, fx, np.random.default_rng(1)))
 
 
-def two_object_view(gap_centres: float = 0.10) -> scenes.View:
+@pytest.fixture(scope="module")
+def two_objects() -> tuple[scenes.View, Cloud]:
+    """A cylinder and a box, centres 10 cm apart, seen from the wrist camera, and the view's cloud."""
     objects = [
-        scenes.upright_cylinder(0.02, 0.08, (0.0, -gap_centres / 2)),
-        scenes.box_on_table((0.04, 0.04, 0.06), (0.0, gap_centres / 2)),
+        scenes.upright_cylinder(0.02, 0.08, (0.0, -0.05)),
+        scenes.box_on_table((0.04, 0.04, 0.06), (0.0, 0.05)),
     ]
-    return scenes.render([scenes.table()] + objects, scenes.wrist_camera())
+    view = scenes.render([scenes.table(), *objects], scenes.wrist_camera())
+    return view, depth_to_cloud(view.depth, view.intrinsics, view.X_WC)
 
 
-def test_plane_removal_leaves_the_objects() -> None:
-    view = two_object_view()
-    cloud = depth_to_cloud(view.depth, view.intrinsics, view.X_WC)
+def test_plane_removal_leaves_the_objects(two_objects) -> None:
+    view, cloud = two_objects
     plane = fit_table_plane(cloud.points)
     np.testing.assert_allclose(plane, [0, 0, 1, 0], atol=1e-4)
     kept = above_plane(cloud.points, plane, clearance=0.005)
@@ -107,9 +109,8 @@ def test_tilted_dominant_plane_is_not_a_table() -> None:
         fit_table_plane(wall)
 
 
-def test_clustering_separates_two_objects_10cm_apart() -> None:
-    view = two_object_view(0.10)
-    cloud = depth_to_cloud(view.depth, view.intrinsics, view.X_WC)
+def test_clustering_separates_two_objects_10cm_apart(two_objects) -> None:
+    view, cloud = two_objects
     _, segments = segment_objects(cloud, view.camera_position)
     assert len(segments) == 2
     for segment in segments:
@@ -126,21 +127,20 @@ def test_cluster_labels_noise_and_empty_input() -> None:
     assert cluster(np.zeros((0, 3))).shape == (0,)
 
 
-def test_normals_face_the_camera() -> None:
-    view = two_object_view()
-    cloud = depth_to_cloud(view.depth, view.intrinsics, view.X_WC)
+def test_normals_face_the_camera(two_objects) -> None:
+    view, cloud = two_objects
     normals = estimate_normals(cloud.points[::7], view.camera_position)
     to_camera = view.camera_position - cloud.points[::7]
     assert np.all(np.einsum("ij,ij->i", normals, to_camera) >= 0)
     np.testing.assert_allclose(np.linalg.norm(normals, axis=1), 1.0, atol=1e-9)
 
 
-def test_oracle_segments_follow_the_label_image() -> None:
-    view = two_object_view()
-    cloud = depth_to_cloud(view.depth, view.intrinsics, view.X_WC)
+def test_oracle_segments_follow_the_label_image(two_objects) -> None:
+    view, cloud = two_objects
     segments = oracle_segments(cloud, view.labels[:, :, None], view.camera_position, labels=[1, 2, 7])
     assert set(segments) == {1, 2}
     for label, segment in segments.items():
         assert len(segment.points) == np.count_nonzero(view.labels == label)
         assert segment.label == label and segment.normals.shape == segment.points.shape
-    assert set(oracle_segments(cloud, view.labels, view.camera_position)) == {0, 1, 2}
+    near = crop(cloud, [-0.1, -0.1, -0.01], [0.1, 0.1, 0.1])  # a little of the table
+    assert set(oracle_segments(near, view.labels, view.camera_position)) == {0, 1, 2}

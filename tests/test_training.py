@@ -7,6 +7,14 @@ from dataclasses import replace
 import numpy as np
 import pytest
 import torch
+from learning_doubles import (
+    FixedKnowledge,
+    HashingEncoder,
+    instruction,
+    synthetic_shard,
+    tiny_config,
+    write_synthetic_dataset,
+)
 
 from fg_drake.errors import FgDrakeError
 from fg_drake.learning.checkpoint import load_checkpoint
@@ -16,8 +24,6 @@ from fg_drake.learning.samples import AugmentConfig
 from fg_drake.learning.splits import Split, check_split, items, load_split, make_splits
 from fg_drake.learning.text_features import TextFeatures
 from fg_drake.learning.train import LAST_NAME, TrainConfig, Trainer, learning_rate_factor
-from learning_doubles import FixedKnowledge, HashingEncoder, instruction, synthetic_shard, tiny_config, \
-    write_synthetic_dataset
 
 TRAIN = TrainConfig(epochs=2, batch_size=8, lr=3e-3, max_samples_per_epoch=48, max_val_pairs=6,
                     paragraphs_per_name=2, instructions_per_pair=2, augment=AugmentConfig(partial_prob=0.5))
@@ -107,7 +113,7 @@ def test_splits_are_disjoint_and_leaks_refused(dataset):
     index = read_index(dataset)
     splits = make_splits(index, seed=0)
     assert make_splits(index, seed=0) == splits and make_splits(index, seed=1) != splits
-    for setting, folds in splits.items():
+    for folds in splits.values():
         assert len(folds) == 4
         tests = [set(f.test) for f in folds]
         assert all(not (a & b) for i, a in enumerate(tests) for b in tests[i + 1:])
@@ -158,3 +164,18 @@ def test_corrupt_or_missing_checkpoint_is_named(dataset, features, tmp_path):
         load_checkpoint(path)
     with pytest.raises(FgDrakeError, match="missing"):
         load_checkpoint(tmp_path / "none.pt")
+
+
+def test_robot_time_scorer_scores_candidates(dataset, features, tmp_path):
+    from fg_drake.learning.scoring import TaskGraspScorer
+
+    run = trainer(dataset, features, tmp_path, train=replace(TRAIN, epochs=1))
+    result = run.run(progress=False)
+    scorer = TaskGraspScorer(result.best, features, FixedKnowledge())
+    shard = read_shard(dataset, read_index(dataset).instances[0])
+    args = (shard.fused_cloud, shard.rgb[0], shard.X_OG, shard.class_name, "pour", "pour with the mug")
+    scores = scorer.score(*args)
+    assert scores.shape == (len(shard.X_OG),) and ((scores >= 0) & (scores <= 1)).all()
+    np.testing.assert_allclose(scorer.score(*args), scores)
+    with pytest.raises(FgDrakeError, match="cloud"):
+        scorer.score(np.zeros((0, 3)), *args[1:])

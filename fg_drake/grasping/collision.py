@@ -3,8 +3,8 @@
 The table is a horizontal plane z = table_z: a hand collides when any corner of its boxes is less than
 ``clearance`` above it. Scene points in that same band are dropped before the point test (they are the
 table, and the plane test already keeps every box above the band), so the point test sees the objects only.
-The point test finds, per box, the cloud points inside the box's bounding sphere (cKDTree) and checks
-them in the box frame; all candidates and boxes go through one query.
+The point test finds the cloud points in the bounding spheres of near-cubic pieces of each box (one
+cKDTree query per piece for all candidates still free) and checks them against the whole box in G.
 """
 
 from __future__ import annotations
@@ -154,3 +154,19 @@ class SceneCollision:
         clear = np.flatnonzero(~hits)
         hits[clear] = self.point_collisions(X_WG[clear], widths[clear])
         return hits
+
+
+def approach_is_clear(
+    collision: SceneCollision, X_WG: np.ndarray, widths: np.ndarray, distances: list[float]
+) -> np.ndarray:
+    """(K,) bool: the open hand, backed off along -z_G by each of ``distances``, touches neither the scene nor
+    the table, so the straight approach into the grasp does not push the object or anything beside it."""
+    clear = np.ones(len(X_WG), dtype=bool)
+    for distance in distances:
+        alive = np.flatnonzero(clear)
+        if len(alive) == 0:
+            break
+        backed = X_WG[alive].copy()
+        backed[:, :3, 3] -= distance * backed[:, :3, 2]
+        clear[alive] = ~collision.collisions(backed, np.asarray(widths)[alive])
+    return clear

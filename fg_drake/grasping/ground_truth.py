@@ -21,8 +21,10 @@ import trimesh
 
 from fg_drake.errors import FgDrakeError
 from fg_drake.grasping import gripper
+from fg_drake.objects.annotations import default_table
 from fg_drake.objects.model import AnnotatedObject
 from fg_drake.objects.sdf_export import FRICTION
+from fg_drake.vocabulary import TASKS
 
 FRICTION_HALF_ANGLE = float(np.arctan(FRICTION))
 PATCH_TOLERANCE = 0.0015  # m: hits this far behind the first one still touch (pad rubber, curvature)
@@ -113,14 +115,16 @@ class GraspLabeler:
             inside |= scene.compute_occupancy(points).numpy().astype(bool)
         return inside
 
+    def _surface_in(self, X_OG: np.ndarray, box: gripper.Box) -> bool:
+        """Whether object surface samples lie inside a hand box (shrunk by COLLISION_MARGIN) given in G."""
+        p_GS = (self._surface - X_OG[:3, 3]) @ X_OG[:3, :3]
+        return bool(np.any(np.all(np.abs(p_GS - box.center) < box.size / 2 - COLLISION_MARGIN, axis=1)))
+
     def _collision(self, X_OG: np.ndarray, width: float, table_z_in_O: float | None) -> str | None:
         """Which hand box, if any, hits the object or the table before closing."""
-        X_GO = np.linalg.inv(X_OG)
-        p_GS = self._surface @ X_GO[:3, :3].T + X_GO[:3, 3]
         boxes = gripper.collision_boxes(width)
         for name, box in zip(_HAND_BOX_NAMES, boxes):
-            half = box.size / 2 - COLLISION_MARGIN
-            if np.any(np.all(np.abs(p_GS - box.center) < half, axis=1)):
+            if self._surface_in(X_OG, box):
                 return f"{name} collides with the object"
         grids = [_box_grid(box, COLLISION_MARGIN) for box in boxes]
         p_OB = np.concatenate(grids) @ X_OG[:3, :3].T + X_OG[:3, 3]
@@ -178,12 +182,21 @@ class GraspLabeler:
         touched = frozenset(parts)
         if closed < MIN_CLOSED_GAP:
             return GraspContact(False, "pads close past the object", touched, 0.0, contacts_O)
+        # Each finger follows its pad; below the pad it must not run into the object on the way in.
+        fingers = gripper.collision_boxes(width)[1:3]
+        for finger, sign, d, label in zip(fingers, (1.0, -1.0), travel, ("+x", "-x")):
+            moved = gripper.Box(finger.center - np.array([sign * d, 0.0, 0.0]), finger.size)
+            if self._surface_in(X_OG, moved):
+                reason = f"finger {label} hits the object before its pad does"
+                return GraspContact(False, reason, touched, closed, contacts_O)
         # The +x pad pushes along -x_G, so the surface it presses must face +x_G (and the -x one, -x_G).
         for pad_axis, normal, label in zip((1.0, -1.0), normals_G, ("+x", "-x")):
             angle = _angle(normal, np.array([pad_axis, 0.0, 0.0]))
             if angle > FRICTION_HALF_ANGLE:
                 reason = f"pad {label} contact normal {np.degrees(angle):.0f} deg off the closing axis"
-                return GraspContact(False, reason + " (outside the friction cone)", touched, closed, contacts_O)
+                return GraspContact(
+                    False, reason + " (outside the friction cone)", touched, closed, contacts_O
+                )
         line = patches[0].mean(axis=0) - patches[1].mean(axis=0)
         angle = _angle(line, np.array([1.0, 0.0, 0.0]))
         if angle > FRICTION_HALF_ANGLE:
@@ -193,16 +206,22 @@ class GraspLabeler:
 
     def label(self, contact: GraspContact, task: str) -> GraspLabel:
         """Apply the class's rule for ``task`` to a closed grasp."""
-        from fg_drake.objects.annotations import task_rule
+        if task not in TASKS:
+            raise FgDrakeError(f"unknown task '{task}' (not one of the {len(TASKS)} TaskGrasp tasks)")
 
         def result(positive: bool, reason: str) -> GraspLabel:
-            return GraspLabel(task, positive, contact.stable, reason, contact.touched_parts, contact.closed_width)
+            return GraspLabel(
+                task, positive, contact.stable, reason, contact.touched_parts, contact.closed_width
+            )
 
         if not contact.stable:
             return result(False, contact.reason)
         if not self.obj.annotated:
             return result(False, "object has no part annotation")
-        rule = task_rule(self.obj.class_name, task)
+        table = default_table()
+        if self.obj.class_name not in table.rules:
+            return result(False, f"class '{self.obj.class_name}' has no task annotation")
+        rule = table.task_rule(self.obj.class_name, task)
         if rule is None:
             return result(False, f"{self.obj.class_name} is not used to {task}")
         free = contact.touched_parts & set(rule.free)
@@ -214,7 +233,11 @@ class GraspLabeler:
         return result(True, f"stable grasp on {', '.join(sorted(contact.touched_parts))}: {rule.why}")
 
     def label_tasks(
-        self, X_OG: np.ndarray, width: float, tasks: list[str] | tuple[str, ...], table_z_in_O: float | None = None
+        self,
+        X_OG: np.ndarray,
+        width: float,
+        tasks: list[str] | tuple[str, ...],
+        table_z_in_O: float | None = None,
     ) -> dict[str, GraspLabel]:
         """One grasp's labels for many tasks, closing it only once."""
         contact = self.contact(X_OG, width, table_z_in_O)

@@ -29,9 +29,8 @@ Steps (all batched in numpy):
    farthest-point subset of ``num_grasps`` (N_g) on grasp centre + scaled approach, best candidate first.
 """
 
-from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 
 import fpsample
 import numpy as np
@@ -41,18 +40,18 @@ from scipy.spatial import cKDTree
 from fg_drake.errors import FgDrakeError
 from fg_drake.grasping import gripper
 from fg_drake.grasping.candidates import GraspCandidate
-from fg_drake.grasping.collision import SceneCollision, hand_reach, lowest_z
+from fg_drake.grasping.collision import SceneCollision, approach_is_clear, hand_reach, lowest_z
 
 _UP = np.array([0.0, 0.0, 1.0])
 
 
-@dataclass(frozen=True)
+@dataclass
 class SamplerConfig:
     """Sampler parameters (SI units; angles in degrees where the name says so)."""
 
-    num_seeds: int = 150  # seed points per round
+    num_seeds: int = 75  # seed points per round
     target_candidates: int = 100  # further rounds of new seeds run until this many are collision-free
-    max_rounds: int = 4  # at most this many rounds
+    max_rounds: int = 8  # at most this many rounds
     num_approaches: int = 8  # approach directions per contact pair, over the downward half circle
     axis_jitter_deg: float = 10.0  # max tilt of the closing axis from the seed's inward normal
     friction: float = 0.5  # Coulomb mu; friction cone half-angle atan(mu) = 26.6 deg
@@ -67,6 +66,7 @@ class SamplerConfig:
     collision_voxel: float = 0.0  # voxel size of the scene cloud for the collision test (0: every point)
     segment_voxel: float = 0.003  # segment voxel size; <= contact_radius, so a ray through it meets a point
     max_segment_points: int = 2500  # larger segments (after the voxel grid) are randomly subsampled
+    approach_checks: list[float] = field(default_factory=lambda: [0.03, 0.06, 0.10])  # m back along -z_G the open hand must be clear
     num_grasps: int = 25  # N_g, the farthest-point subset ``sample`` returns
     max_candidates: int = 1000  # best-scoring collision-free candidates kept before FPS
     fps_approach_scale: float = 0.05  # m, weight of the approach direction in the FPS distance
@@ -199,6 +199,8 @@ class AntipodalSampler:
         X_WG, pair_ids = self._poses(points, pairs, collision.table_z, rng)
         free = ~collision.collisions(X_WG, pairs.opening[pair_ids])
         X_WG, pair_ids = X_WG[free], pair_ids[free]
+        clear = approach_is_clear(collision, X_WG, pairs.opening[pair_ids], self.config.approach_checks)
+        X_WG, pair_ids = X_WG[clear], pair_ids[clear]
         far = pairs.seed + pairs.distance[:, None] * pairs.axis
         return _Found(
             X_WG=X_WG,
@@ -223,8 +225,9 @@ class AntipodalSampler:
         cos_far = axis @ normals.T  # (S, M): far outward normal . axis
         cos_cone = np.cos(cfg.cone)
         seen_ok = (perp_sq <= cfg.contact_radius**2) & (t >= cfg.min_contact_distance) & (cos_far >= cos_cone)
-        seen_t = np.where(seen_ok, t, np.inf).min(axis=1)
-        far_id = np.where(seen_ok, t, np.inf).argmin(axis=1)
+        seen_along = np.where(seen_ok, t, np.inf)
+        far_id = seen_along.argmin(axis=1)
+        seen_t = seen_along[np.arange(len(seed)), far_id]
 
         # Height-map inference: the column under a seen point q is solid, the ray is inside it where its
         # horizontal offset reaches q's (parameter t_h) while q is not below it; the exit wall is vertical.
@@ -233,9 +236,8 @@ class AntipodalSampler:
         tilt = np.arccos(np.clip(np.sqrt(horizontal_sq), 0.0, 1.0))  # of the axis from the horizontal plane
         t_h = np.einsum("smj,sj->sm", offsets, horizontal) / np.maximum(horizontal_sq, 1e-12)[:, None]
         lateral = np.cross(axis, _UP)
-        lateral /= np.maximum(np.linalg.norm(lateral, axis=1), 1e-12)[
-            :, None
-        ]  # vertical axes: rejected below
+        # A vertical axis has no lateral direction (zero here); its tilt rejects it below.
+        lateral /= np.maximum(np.linalg.norm(lateral, axis=1), 1e-12)[:, None]
         in_slab = np.abs(np.einsum("smj,sj->sm", offsets, lateral)) <= cfg.extent_radius
         not_below = offsets[:, :, 2] - t_h * axis[:, 2:3] >= -cfg.contact_radius
         inferred_t = np.where(in_slab & not_below, t_h, -np.inf).max(axis=1)

@@ -22,7 +22,13 @@ import numpy as np
 from fg_drake.errors import FgDrakeError
 from fg_drake.knowledge.llm import ChatClient
 from fg_drake.knowledge.prompts import (
-    ELEMENT_KINDS, PROMPT_SET_VERSION, PROMPT_SETS, assemble_paragraphs, clean_answer, render_prompt, sets_for,
+    ELEMENT_KINDS,
+    PROMPT_SET_VERSION,
+    PROMPT_SETS,
+    assemble_paragraphs,
+    clean_answer,
+    render_prompt,
+    sets_for,
 )
 from fg_drake.paths import package_data
 from fg_drake.vocabulary import slug
@@ -72,7 +78,7 @@ def validate_element(data: object, kind: str, where: str, answers_per_prompt: in
         raise FgDrakeError(f"{where}: top level must be an object with keys name, kind, answers")
     unknown = set(data) - {"name", "kind", "answers"}
     if unknown:
-        raise FgDrakeError(f"{where}: unknown key '{sorted(unknown)[0]}' (allowed: name, kind, answers)")
+        raise FgDrakeError(f"{where}: unknown key '{min(unknown)}' (allowed: name, kind, answers)")
     for key in ("name", "kind", "answers"):
         if key not in data:
             raise FgDrakeError(f"{where}: missing key '{key}'")

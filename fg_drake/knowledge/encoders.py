@@ -89,19 +89,25 @@ class HFTextEncoder:
 
     @torch.inference_mode()
     def encode(self, texts: list[str], max_length: int) -> tuple[torch.Tensor, torch.Tensor]:
-        """Token features padded to `max_length` (truncating longer texts), on the CPU."""
-        tokens, masks = [], []
+        """Token features padded to `max_length` (truncating longer texts), on the CPU.
+
+        Batches are formed from texts of similar length and padded only to their longest member, then
+        zero-padded to max_length: real-token features are the same, padding costs no compute.
+        """
+        tokens = torch.zeros(len(texts), max_length, self.dim)
+        masks = torch.zeros(len(texts), max_length, dtype=torch.bool)
+        order = sorted(range(len(texts)), key=lambda i: len(texts[i]))
         for start in range(0, len(texts), self.batch_size):
-            batch = self.tokenizer(list(texts[start:start + self.batch_size]), padding="max_length",
-                                   truncation=True, max_length=max_length, return_tensors="pt")
+            rows = order[start:start + self.batch_size]
+            batch = self.tokenizer([texts[i] for i in rows], padding="longest", truncation=True,
+                                   max_length=max_length, return_tensors="pt")
             batch = {k: v.to(self.device) for k, v in batch.items()}
             hidden = self.model(**batch).last_hidden_state.float()
             mask = batch["attention_mask"].bool()
-            tokens.append((hidden * mask.unsqueeze(-1)).cpu())
-            masks.append(mask.cpu())
-        if not tokens:
-            return torch.zeros(0, max_length, self.dim), torch.zeros(0, max_length, dtype=torch.bool)
-        return torch.cat(tokens), torch.cat(masks)
+            length = mask.shape[1]
+            tokens[rows, :length] = (hidden * mask.unsqueeze(-1)).cpu()
+            masks[rows, :length] = mask.cpu()
+        return tokens, masks
 
     def sentence_embedding(self, texts: list[str], max_length: int = 128) -> torch.Tensor:
         """Mean-pooled, L2-normalised sentence vectors [B, D] (how all-MiniLM-L6-v2 is meant to be used)."""

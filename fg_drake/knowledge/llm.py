@@ -11,7 +11,6 @@ import hashlib
 import json
 import logging
 import os
-import socket
 import threading
 import time
 import urllib.error
@@ -164,9 +163,9 @@ class ChatClient:
                 if retry_after.replace(".", "", 1).isdigit():
                     delay = min(self.config.max_backoff_s, float(retry_after))
                 problem = f"HTTP {error.code}"
-            except (TimeoutError, socket.timeout, urllib.error.URLError, ConnectionError) as error:
+            except (TimeoutError, urllib.error.URLError, ConnectionError) as error:
                 reason = getattr(error, "reason", error)
-                problem = "timeout" if isinstance(reason, (TimeoutError, socket.timeout)) else str(reason)
+                problem = "timeout" if isinstance(reason, TimeoutError) else str(reason)
                 if attempt == self.config.max_retries:
                     raise FgDrakeError(f"LLM request to {shown} failed after {attempt + 1} attempts: "
                                        f"{self._redact(problem)}") from None

@@ -44,10 +44,10 @@ PROMPT_SETS: dict[str, PromptSet] = {
             "Which tasks can a person perform with a {obj}, and with which part?",
         ), "obj"),
         PromptSet("O2P", "class", "geometric", (
-            "What parts is a {obj} composed of? Answer as a bullet list of parts, each with a short "
-            "description of its shape.",
-            "Describe the geometry of a {obj}: answer as a bullet list of its parts with their shape "
-            "primitives and approximate sizes.",
+            ("What parts is a {obj} composed of? Answer as a bullet list of parts, each with a short "
+             "description of its shape."),
+            ("Describe the geometry of a {obj}: answer as a bullet list of its parts with their shape "
+             "primitives and approximate sizes."),
         ), "obj"),
         PromptSet("T2T", "task", "semantic", (
             "Name verbs that are semantically close to '{task}' and say how they differ.",
@@ -58,10 +58,10 @@ PROMPT_SETS: dict[str, PromptSet] = {
             "Which household objects support a person who wants to {task}?",
         ), "task"),
         PromptSet("T2P", "task", "geometric", (
-            "What geometric primitives on an object can be used to {task}? Answer as a bullet list of "
-            "primitives.",
-            "Which shape features of a tool's part matter when you {task}? Answer as a bullet list of "
-            "primitives, each with a short reason.",
+            ("What geometric primitives on an object can be used to {task}? Answer as a bullet list of "
+             "primitives."),
+            ("Which shape features of a tool's part matter when you {task}? Answer as a bullet list of "
+             "primitives, each with a short reason."),
         ), "task"),
     )
 }

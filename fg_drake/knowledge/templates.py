@@ -11,7 +11,7 @@ from __future__ import annotations
 import re
 from collections.abc import Iterable
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache, lru_cache
 
 import numpy as np
 
@@ -195,7 +195,7 @@ _SLOT = re.compile(r"\{(\w+)\}")
 _PUNCTUATION = re.compile(r"[^\w\s'-]")
 
 
-@lru_cache(maxsize=None)
+@cache
 def _pattern(template: str) -> re.Pattern[str]:
     parts, last = [], 0
     for m in _SLOT.finditer(template):

@@ -127,9 +127,9 @@ class GraphEmbedding(nn.Module):
                 unique, inverse = torch.unique(words[novel], dim=0, return_inverse=True)
                 nearest = torch.cosine_similarity(unique[:, None], known_vectors[None], dim=-1).argmax(dim=1)
                 base = adjacency.shape[0]
-                grown = torch.zeros(base + len(unique), base + len(unique), dtype=adjacency.dtype)
+                grown = adjacency.new_zeros(base + len(unique), base + len(unique))
                 grown[:base, :base] = adjacency
-                rows = torch.arange(base, base + len(unique))
+                rows = torch.arange(base, base + len(unique), device=adjacency.device)
                 grown[rows, nearest + offset] = grown[nearest + offset, rows] = 1.0
                 adjacency = grown
                 features.append(unique)

@@ -9,6 +9,7 @@ from pathlib import Path
 from fg_drake.learning.baselines import LEARNED
 from fg_drake.learning.evaluator import ABLATIONS, PRESETS, preset
 from fg_drake.learning.splits import NUM_FOLDS, SETTINGS
+from fg_drake.learning.text_features import TextFeatures
 
 DEFAULT_DATASET = Path("data/simtaskgrasp")
 DEFAULT_RUNS = Path("runs")
@@ -22,6 +23,7 @@ def _add_text_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--text-cache", type=Path, default=None,
                         help="on-disk text feature cache (default: RUNS/.text_cache)")
     parser.add_argument("--threads", type=int, default=None, help="torch intra-op threads")
+    parser.add_argument("--device", default="cpu", help="torch device of the model (cpu, cuda, cuda:1 ...)")
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -53,13 +55,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     evaluate.set_defaults(func=_evaluate)
 
 
-def _text_setup(args: argparse.Namespace, runs: Path):  # noqa: ANN202 - (features, knowledge, instruction)
+def _text_setup(args: argparse.Namespace, runs: Path):
     import torch
 
     from fg_drake.knowledge.base import KnowledgeBase
     from fg_drake.knowledge.encoders import EncodingCache, encoder_from_config
     from fg_drake.knowledge.templates import random_instruction
-    from fg_drake.learning.text_features import TextFeatures
 
     if args.threads:
         torch.set_num_threads(args.threads)
@@ -83,7 +84,7 @@ def _train(args: argparse.Namespace) -> int:
     features, knowledge, instruction = _text_setup(args, args.out)
     trainer = Trainer(args.method, label, args.setting, args.fold, args.dataset,
                       run_dir(args.out, label, args.setting, args.fold), config, train_config, features,
-                      knowledge, instruction)
+                      knowledge, instruction, device=args.device)
     if args.resume and trainer.resume():
         print(f"resuming {label} {args.setting} fold {args.fold} after epoch {trainer.epoch}")
     result = trainer.run()
@@ -98,6 +99,6 @@ def _evaluate(args: argparse.Namespace) -> int:
     features, knowledge, instruction = _text_setup(args, args.runs)
     out = args.out or args.runs / "evaluation"
     evaluate_all(args.dataset, args.runs, out, features, knowledge, instruction, tuple(args.settings),
-                 tuple(args.folds), args.methods)
+                 tuple(args.folds), args.methods, device=args.device)
     print(f"results, map.png and precision-recall plots in {out}")
     return 0

@@ -22,7 +22,13 @@ from fg_drake.learning.dataset_format import read_index
 from fg_drake.learning.evaluator import GraspScorer, config_from_dict
 from fg_drake.learning.metrics import GROUPINGS, ScoredPair, mean_ap
 from fg_drake.learning.samples import (
-    Collator, GraspSamples, InstructionFn, KnowledgeSource, ShardStore, dataset_texts, evaluation_specs,
+    Collator,
+    GraspSamples,
+    InstructionFn,
+    KnowledgeSource,
+    ShardStore,
+    dataset_texts,
+    evaluation_specs,
 )
 from fg_drake.learning.splits import NUM_FOLDS, SETTINGS, Split, items, load_split
 from fg_drake.learning.text_features import TextFeatures
@@ -46,6 +52,7 @@ def score_pairs(model: GraspScorer | None, samples: GraspSamples, collator: Coll
     if model is None or collator is None:
         return [_to_pair(item, sampler_score_prediction(item["sampler_scores"])) for item in items]
     was_training = model.training
+    device = next(model.parameters()).device
     model.eval()
     pairs = []
     start = 0
@@ -54,29 +61,35 @@ def score_pairs(model: GraspScorer | None, samples: GraspSamples, collator: Coll
         while end < len(items) and end - start < batch_size and len(items[end]["X_OG"]) == len(items[start]["X_OG"]):
             end += 1
         chunk = items[start:end]
-        X_OG = torch.from_numpy(np.stack([item["X_OG"] for item in chunk]))
-        scores = torch.sigmoid(model.score_grasps(model.encode_object(collator.objects(chunk)), X_OG))
+        X_OG = torch.from_numpy(np.stack([item["X_OG"] for item in chunk])).to(device)
+        encoding = model.encode_object(collator.objects(chunk).to(device))
+        scores = torch.sigmoid(model.score_grasps(encoding, X_OG)).cpu()
         pairs += [_to_pair(item, s.numpy()) for item, s in zip(chunk, scores)]
         start = end
     model.train(was_training)
     return pairs
 
 
-def model_from_checkpoint(path: Path) -> tuple[GraspScorer, dict[str, Any]]:
+def model_from_checkpoint(path: Path, device: str = "cpu") -> tuple[GraspScorer, dict[str, Any]]:
     """Rebuild a trained model from its checkpoint alone (config and vocabulary travel in ``meta``)."""
     payload = load_checkpoint(path)
     meta = payload["meta"]
     try:
         config = config_from_dict(meta["evaluator_config"])
         model = build_model(meta["method"], config, KnownConcepts.from_dict(meta["known"]))
-        model.load_state_dict(payload["model"])
+        missing, unexpected = model.load_state_dict(payload["model"], strict=False)
     except (KeyError, RuntimeError) as error:
-        raise FgDrakeError(f"checkpoint {path} does not match its recorded method/config: {error}") from error
-    return model.eval(), meta
+        first_line = str(error).strip().splitlines()[0]
+        raise FgDrakeError(f"checkpoint {path} does not match its recorded method/config: {first_line}") from error
+    if missing or unexpected:
+        raise FgDrakeError(f"checkpoint {path} does not fit the {meta['method']} model of this fg_drake "
+                           f"({len(missing)} missing, {len(unexpected)} unexpected weights, e.g. "
+                           f"{(missing or unexpected)[0]}); retrain it")
+    return model.to(device).eval(), meta
 
 
 def evaluate_split(split: Split, store: ShardStore, runs: dict[str, Path], features: TextFeatures,
-                   knowledge: KnowledgeSource, instruction: InstructionFn, seed: int = 0
+                   knowledge: KnowledgeSource, instruction: InstructionFn, seed: int = 0, device: str = "cpu"
                    ) -> dict[str, list[ScoredPair]]:
     """Scored test pairs per method label for one split (TAG always included)."""
     specs = evaluation_specs(store, items(split, store.index, "test"))
@@ -84,7 +97,7 @@ def evaluate_split(split: Split, store: ShardStore, runs: dict[str, Path], featu
         raise FgDrakeError(f"{split.setting} fold {split.fold}: the test part has no compatible labelled pairs")
     results = {"tag": score_pairs(None, GraspSamples(store, None, 1, specs, None, seed), None)}
     for label, path in runs.items():
-        model, meta = model_from_checkpoint(path)
+        model, meta = model_from_checkpoint(path, device)
         train_config = meta["train_config"]
         texts = dataset_texts(store, knowledge, instruction, features, model.config,
                               train_config["paragraphs_per_name"], train_config["instructions_per_pair"],
@@ -125,7 +138,7 @@ def summarise(per_fold: dict[str, dict[str, dict[int, dict[str, float]]]]) -> di
 def evaluate_all(dataset: Path, runs: Path, out: Path, features: TextFeatures, knowledge: KnowledgeSource,
                  instruction: InstructionFn, settings: tuple[str, ...] = SETTINGS,
                  folds: tuple[int, ...] = tuple(range(NUM_FOLDS)), labels: list[str] | None = None,
-                 ) -> dict[str, Any]:
+                 device: str = "cpu") -> dict[str, Any]:
     """Evaluate every run (and TAG) per setting and fold; write results.json, map.png, pr_<setting>.png."""
     index = read_index(dataset)
     store = ShardStore(index)
@@ -134,8 +147,9 @@ def evaluate_all(dataset: Path, runs: Path, out: Path, features: TextFeatures, k
     for setting in settings:
         for fold in folds:
             split = load_split(index, setting, fold)
-            for label, pairs in evaluate_split(split, store, discover_runs(runs, setting, fold, labels), features,
-                                               knowledge, instruction).items():
+            runs_here = discover_runs(runs, setting, fold, labels)
+            for label, pairs in evaluate_split(split, store, runs_here, features, knowledge, instruction,
+                                               device=device).items():
                 per_fold[label][setting][fold] = mean_ap(pairs)
                 pooled[setting][label] += pairs
     summary = summarise(per_fold)

@@ -20,7 +20,8 @@ logit; the score is its sigmoid.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, field, fields, replace
+from itertools import pairwise
 from typing import Any
 
 import torch
@@ -104,7 +105,7 @@ PRESETS: dict[str, EvaluatorConfig] = {
         name="fast",
         grasp_conditioning="cached_object",
         num_points=1024,
-        sa1=MsgSpec(256, (0.1, 0.2, 0.4), (16, 32, 64), ((16, 16, 32), (32, 32, 64), (32, 48, 64))),
+        sa1=MsgSpec(256, (0.1, 0.2, 0.4), (8, 16, 32), ((16, 16, 32), (32, 32, 64), (32, 48, 64))),
         sa2=MsgSpec(64, (0.2, 0.4, 0.8), (16, 32, 64), ((32, 32, 64), (64, 64, 128), (64, 64, 128))),
         sa3_mlp=(128, 256),
         point_head=(),
@@ -170,6 +171,9 @@ class TokenBatch:
     def pooled(self) -> torch.Tensor:
         return masked_mean(self.tokens, self.mask)
 
+    def to(self, device: torch.device | str) -> TokenBatch:
+        return TokenBatch(self.tokens.to(device), self.mask.to(device))
+
 
 @dataclass
 class ObjectInputs:
@@ -197,6 +201,10 @@ class ObjectInputs:
     def batch_size(self) -> int:
         return self.points.shape[0]
 
+    def to(self, device: torch.device | str) -> ObjectInputs:
+        """The same inputs on another device (training and scoring on a GPU)."""
+        return ObjectInputs(**{f.name: getattr(self, f.name).to(device) for f in fields(self)})
+
 
 def masked_mean(tokens: torch.Tensor, mask: torch.Tensor | None) -> torch.Tensor:
     """Mean over the token axis counting only real tokens: [B, L, D] -> [B, D]."""
@@ -209,7 +217,7 @@ def masked_mean(tokens: torch.Tensor, mask: torch.Tensor | None) -> torch.Tensor
 def mlp(dims: list[int], dropout: float = 0.0, last_plain: bool = True) -> nn.Sequential:
     """Linear + BatchNorm + ReLU (+ dropout) stack; the last layer stays plain when ``last_plain``."""
     layers: list[nn.Module] = []
-    for i, (d_in, d_out) in enumerate(zip(dims[:-1], dims[1:])):
+    for i, (d_in, d_out) in enumerate(pairwise(dims)):
         if last_plain and i == len(dims) - 2:
             layers.append(nn.Linear(d_in, d_out))
             break
@@ -389,7 +397,8 @@ class _Geometry(nn.Module):
     def contexts(self, obj: ObjectInputs) -> list[torch.Tensor] | None:
         return None if self.branch is None else self.branch.contexts(obj)
 
-    def tokens(self, xyz: torch.Tensor, features: torch.Tensor | None, contexts: list[torch.Tensor] | None):
+    def tokens(self, xyz: torch.Tensor, features: torch.Tensor | None, contexts: list[torch.Tensor] | None
+               ) -> tuple[torch.Tensor, torch.Tensor]:
         """PointNet++ SA1+SA2 -> projected tokens, fused with the geometric contexts when the branch is on."""
         centres, raw = self.backbone(xyz, features)
         tokens = self.project(raw)

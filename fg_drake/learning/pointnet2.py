@@ -8,6 +8,7 @@ with the first one found. Coordinates are expected normalised (unit max radius),
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import pairwise
 
 import fpsample
 import numpy as np
@@ -61,7 +62,7 @@ class SharedMLP(nn.Module):
     def __init__(self, channels: list[int]) -> None:
         super().__init__()
         layers: list[nn.Module] = []
-        for c_in, c_out in zip(channels[:-1], channels[1:]):
+        for c_in, c_out in pairwise(channels):
             layers += [nn.Linear(c_in, c_out, bias=False), nn.BatchNorm1d(c_out), nn.ReLU(inplace=True)]
         self.layers = nn.Sequential(*layers)
 

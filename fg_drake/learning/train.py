@@ -26,8 +26,17 @@ from fg_drake.learning.evaluate import CHECKPOINT_NAME, score_pairs
 from fg_drake.learning.evaluator import EvaluatorConfig, GraspScorer, config_to_dict
 from fg_drake.learning.metrics import mean_ap
 from fg_drake.learning.samples import (
-    NAME_LENGTH, AugmentConfig, Collator, GraspSamples, InstructionFn, KnowledgeSource, ShardStore,
-    dataset_texts, evaluation_specs, known_concepts, training_specs,
+    NAME_LENGTH,
+    AugmentConfig,
+    Collator,
+    GraspSamples,
+    InstructionFn,
+    KnowledgeSource,
+    ShardStore,
+    dataset_texts,
+    evaluation_specs,
+    known_concepts,
+    training_specs,
 )
 from fg_drake.learning.splits import items, load_split
 from fg_drake.learning.text_features import TextFeatures
@@ -66,7 +75,7 @@ class TrainResult:
     history: list[dict[str, Any]]
 
 
-def learning_rate_factor(config: TrainConfig):  # noqa: ANN201 - a LambdaLR lambda
+def learning_rate_factor(config: TrainConfig):
     """Multiplier of the base lr after ``step`` optimiser steps: x decay per decay_every_samples, floored."""
     floor = config.lr_floor / config.lr
 
@@ -85,7 +94,8 @@ class Trainer:
 
     def __init__(self, method: str, label: str, setting: str, fold: int, dataset: Path, run_dir: Path,
                  config: EvaluatorConfig, train_config: TrainConfig, features: TextFeatures,
-                 knowledge: KnowledgeSource, instruction: InstructionFn) -> None:
+                 knowledge: KnowledgeSource, instruction: InstructionFn, device: str = "cpu") -> None:
+        self.device = torch.device(device)
         self.method, self.label, self.setting, self.fold = method, label, setting, fold
         self.run_dir, self.train_config = Path(run_dir), train_config
         if features.dim != config.text_dim:
@@ -109,7 +119,7 @@ class Trainer:
         torch.manual_seed(train_config.seed)
         name_vectors = (features.vectors(list(self.known.classes), NAME_LENGTH),
                         features.vectors(list(self.known.tasks), NAME_LENGTH))
-        self.model: GraspScorer = build_model(method, config, self.known, name_vectors)
+        self.model: GraspScorer = build_model(method, config, self.known, name_vectors).to(self.device)
         self.optimizer = torch.optim.Adam(self.model.parameters(), lr=train_config.lr,
                                           weight_decay=train_config.weight_decay)
         self.scheduler = torch.optim.lr_scheduler.LambdaLR(self.optimizer, learning_rate_factor(train_config))
@@ -176,7 +186,8 @@ class Trainer:
         batches = tqdm(self._loader(), desc=f"{self.label} {self.setting} fold {self.fold} epoch {self.epoch + 1}",
                        disable=not progress, leave=False)
         for objects, X_OG, labels in batches:
-            loss = loss_fn(self.model(objects, X_OG), labels)
+            labels = labels.to(self.device)
+            loss = loss_fn(self.model(objects.to(self.device), X_OG.to(self.device)), labels)
             self.optimizer.zero_grad(set_to_none=True)
             loss.backward()
             self.optimizer.step()

@@ -45,11 +45,15 @@ def _show(args: argparse.Namespace) -> int:
     mass, p_OScm, _ = mass_properties(obj)
     extents = obj.bounds()[1] - obj.bounds()[0]
     print(f"{obj.class_name} / {obj.instance_id}  (part-annotated: {'yes' if obj.annotated else 'no'})")
-    print(f"  size {extents[0] * 1000:.0f} x {extents[1] * 1000:.0f} x {extents[2] * 1000:.0f} mm, "
-          f"mass {mass * 1000:.0f} g, centre of mass {np.round(p_OScm * 1000, 1).tolist()} mm")
+    print(
+        f"  size {extents[0] * 1000:.0f} x {extents[1] * 1000:.0f} x {extents[2] * 1000:.0f} mm, "
+        f"mass {mass * 1000:.0f} g, centre of mass {np.round(p_OScm * 1000, 1).tolist()} mm"
+    )
     for name, mesh in obj.parts.items():
-        print(f"  part {name:12s} {len(mesh.faces):6d} faces, volume {mesh.volume * 1e6:8.1f} cm^3, "
-              f"watertight {mesh.is_watertight}")
+        print(
+            f"  part {name:12s} {len(mesh.faces):6d} faces, volume {mesh.volume * 1e6:8.1f} cm^3, "
+            f"watertight {mesh.is_watertight}"
+        )
     for X_TO, probability in stable_poses(obj):
         up = X_TO[2, :3]  # +z_T in O: which way of the object faces up
         print(f"  rests with O-axis {np.round(up, 2).tolist()} up, p = {probability:.2f}")
@@ -84,7 +88,9 @@ def _sheet(args: argparse.Namespace) -> int:
         ax.axis("off")
     for ax, name in zip(axes.flat, classes):
         # A single view sits on the 40-degree ring at 45 degrees azimuth: the three-quarter view.
-        view = render_views(generate(name, args.instance), n_views=1, width=args.pixels, height=args.pixels)[0]
+        view = render_views(generate(name, args.instance), n_views=1, width=args.pixels, height=args.pixels)[
+            0
+        ]
         ax.imshow(view.rgb)
         ax.set_title(name, fontsize=8)
     figure.tight_layout()
@@ -150,4 +156,3 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     _object_arguments(view)
     view.add_argument("--seconds", type=float, default=None, help="stop after this long (default: Ctrl-C)")
     view.set_defaults(func=_view)
-

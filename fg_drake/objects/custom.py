@@ -55,7 +55,7 @@ def load_custom_object(folder: str | Path) -> AnnotatedObject:
     scale = _scale(file, spec)
     part_files, annotated = _part_files(file, spec)
     parts = {name: _load_mesh(file, key, folder / rel, scale) for name, (key, rel) in part_files.items()}
-    _check_size(file, parts)
+    _check_size(file, "scale" if "scale" in spec else "units", parts)
 
     mass = _positive(file, spec, "mass")
     density = _positive(file, spec, "density")
@@ -79,7 +79,9 @@ def _scale(file: Path, spec: dict[str, Any]) -> float:
     if "scale" in spec:
         scale = spec["scale"]
         if isinstance(scale, bool) or not isinstance(scale, (int, float)) or not scale > 0:
-            raise ObjectYamlError(file, "scale", f"must be a positive number (metres per mesh unit), got {scale!r}")
+            raise ObjectYamlError(
+                file, "scale", f"must be a positive number (metres per mesh unit), got {scale!r}"
+            )
         return float(scale)
     units = spec.get("units", "m")
     if units not in UNITS:
@@ -90,7 +92,9 @@ def _scale(file: Path, spec: dict[str, Any]) -> float:
 def _part_files(file: Path, spec: dict[str, Any]) -> tuple[dict[str, tuple[str, str]], bool]:
     """Part name -> (yaml key, relative mesh path), and whether the object is part-annotated."""
     if ("parts" in spec) == ("mesh" in spec):
-        raise ObjectYamlError(file, "parts", "give either parts (name: mesh file) or a single mesh, one of them")
+        raise ObjectYamlError(
+            file, "parts", "give either parts (name: mesh file) or a single mesh, one of them"
+        )
     if "mesh" in spec:
         if not isinstance(spec["mesh"], str):
             raise ObjectYamlError(file, "mesh", "must be a mesh file name")
@@ -106,12 +110,14 @@ def _part_files(file: Path, spec: dict[str, Any]) -> tuple[dict[str, tuple[str, 
 
 def _load_mesh(file: Path, key: str, path: Path, scale: float) -> trimesh.Trimesh:
     if path.suffix.lower() not in MESH_SUFFIXES:
-        raise ObjectYamlError(file, key, f"{path.name}: unsupported mesh format (use {', '.join(MESH_SUFFIXES)})")
+        raise ObjectYamlError(
+            file, key, f"{path.name}: unsupported mesh format (use {', '.join(MESH_SUFFIXES)})"
+        )
     if not path.is_file():
         raise ObjectYamlError(file, key, f"mesh file {path} not found")
     try:
         mesh = trimesh.load(path, force="mesh", process=True)
-    except Exception as error:  # trimesh raises many types for unreadable files
+    except Exception as error:  # noqa: BLE001 (trimesh raises many types for unreadable files)
         raise ObjectYamlError(file, key, f"cannot read mesh {path.name} ({error})") from None
     if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
         raise ObjectYamlError(file, key, f"mesh {path.name} has no triangles")
@@ -124,7 +130,9 @@ def _repaired(file: Path, key: str, path: Path, mesh: trimesh.Trimesh) -> trimes
     if not mesh.is_watertight:
         trimesh.repair.fill_holes(mesh)
     if not mesh.is_watertight:
-        warnings.warn(f"{file}: key '{key}': {path.name} is not watertight; using its convex hull", stacklevel=3)
+        warnings.warn(
+            f"{file}: key '{key}': {path.name} is not watertight; using its convex hull", stacklevel=3
+        )
         mesh = mesh.convex_hull
     if mesh.volume < 0:
         warnings.warn(f"{file}: key '{key}': {path.name} faces point inward; flipped", stacklevel=3)
@@ -134,12 +142,14 @@ def _repaired(file: Path, key: str, path: Path, mesh: trimesh.Trimesh) -> trimes
     return mesh
 
 
-def _check_size(file: Path, parts: dict[str, trimesh.Trimesh]) -> None:
+def _check_size(file: Path, key: str, parts: dict[str, trimesh.Trimesh]) -> None:
     extent = float(np.max(trimesh.util.concatenate(list(parts.values())).extents))
     low, high = _SIZE_RANGE
     if not low <= extent <= high:
         raise ObjectYamlError(
-            file, "units", f"object is {extent:.4g} m across after scaling; expected {low}-{high} m (wrong units?)"
+            file,
+            "units",
+            f"object is {extent:.4g} m across after scaling; expected {low}-{high} m (wrong units?)",
         )
 
 
@@ -164,9 +174,13 @@ def _colors(
         if part not in parts:
             raise ObjectYamlError(file, f"colors.{part}", f"unknown part (parts are {', '.join(parts)})")
         values = rgba if isinstance(rgba, list) else None
-        if values is None or len(values) not in (3, 4) or not all(
-            isinstance(v, (int, float)) and 0 <= v <= 1 for v in values
+        if (
+            values is None
+            or len(values) not in (3, 4)
+            or not all(isinstance(v, (int, float)) and 0 <= v <= 1 for v in values)
         ):
-            raise ObjectYamlError(file, f"colors.{part}", f"must be [r, g, b] or [r, g, b, a] in 0..1, got {rgba!r}")
+            raise ObjectYamlError(
+                file, f"colors.{part}", f"must be [r, g, b] or [r, g, b, a] in 0..1, got {rgba!r}"
+            )
         result[part] = tuple(float(v) for v in (*values, 1.0)[:4])
     return result

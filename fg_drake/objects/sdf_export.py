@@ -15,6 +15,10 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import subprocess
+import sys
+import tempfile
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from xml.sax.saxutils import escape
@@ -27,10 +31,21 @@ from fg_drake.objects.model import AnnotatedObject
 from fg_drake.vocabulary import slug
 
 FRICTION = 0.5  # object-surface Coulomb friction; the ground-truth friction cone uses the same value
-HYDROELASTIC_MODULUS = 1.0e7  # Pa: stiff rubber-like; keeps penetration sub-millimetre at grip forces
+HYDROELASTIC_MODULUS = 1.0e7  # Pa: stiff rubber; the SAP squeeze test holds a 0.3 kg cup at 20 N per pad
 HUNT_CROSSLEY_DISSIPATION = 5.0  # s/m
 HULL_THRESHOLD = 0.06  # CoACD concavity threshold: coarse enough to keep the hull count small
 MAX_HULLS_PER_PART = 16
+CONVEX_ENOUGH = 0.97  # a piece filling this much of its convex hull is kept as that one hull
+COACD_TIMEOUT_S = 120.0  # CoACD searches for minutes on a few meshes; past this the next fallback is tried
+# A lighter search than CoACD's defaults (about 2x faster on a catalog mug, same hull count): collision hulls
+# for grasping need not be tight to the millimetre.
+_COACD_SEARCH = {
+    "preprocess_resolution": 30,
+    "resolution": 500,
+    "mcts_nodes": 10,
+    "mcts_iterations": 30,
+    "mcts_max_depth": 2,
+}
 PART_LABEL_BASE = 1000  # default first label: above the body-index labels Drake gives other visuals
 DEFAULT_PALETTE: tuple[tuple[float, float, float, float], ...] = (
     (0.84, 0.37, 0.30, 1.0),
@@ -73,50 +88,112 @@ def _cache_dir() -> Path:
     return Path(root) / "coacd"
 
 
-def _import_coacd():
-    """CoACD's library carries its own copy of the C++ runtime; loaded before Drake's, it breaks Drake's SDF
-    parsing ("SDFormat Error [Param.cc"), so it is imported only here, after pydrake."""
-    import pydrake.geometry  # noqa: F401
+def _save_hulls(path: Path, pieces: list[tuple[np.ndarray, np.ndarray]]) -> None:
+    arrays = {"count": np.array(len(pieces))}
+    for i, (vertices, faces) in enumerate(pieces):
+        arrays[f"v{i}"], arrays[f"f{i}"] = vertices, faces
+    tmp = path.with_name(f"{path.stem}.{os.getpid()}.tmp.npz")
+    np.savez(tmp, **arrays)
+    tmp.replace(path)
 
-    import coacd
 
-    return coacd
+def _load_hulls(path: Path) -> list[trimesh.Trimesh]:
+    with np.load(path) as data:
+        return [
+            trimesh.Trimesh(data[f"v{i}"], data[f"f{i}"], process=False) for i in range(int(data["count"]))
+        ]
+
+
+def _decompose_isolated(mesh: trimesh.Trimesh, threshold: float, max_hulls: int, mode: str) -> list | None:
+    """CoACD run in a child interpreter; None when it dies or takes longer than COACD_TIMEOUT_S.
+
+    Reasons for the child: on some meshes CoACD aborts the whole interpreter with a failed C++ assertion or
+    searches for minutes, and its library carries its own C++ runtime, which breaks Drake's SDF parser
+    ("SDFormat Error [Param.cc") when loaded into a process before Drake.
+    """
+    with tempfile.TemporaryDirectory(prefix="fg_drake_coacd_") as folder:
+        source, result = Path(folder) / "mesh.npz", Path(folder) / "hulls.npz"
+        _save_hulls(source, [(np.asarray(mesh.vertices), np.asarray(mesh.faces))])
+        command = [
+            sys.executable,
+            "-m",
+            __name__,
+            str(source),
+            str(result),
+            f"{threshold}",
+            f"{max_hulls}",
+            mode,
+        ]
+        # The child must import this same fg_drake, installed or not.
+        root = str(Path(__file__).resolve().parents[2])
+        env = {
+            **os.environ,
+            "PYTHONPATH": os.pathsep.join(filter(None, [root, os.environ.get("PYTHONPATH")])),
+        }
+        try:
+            done = subprocess.run(
+                command, capture_output=True, text=True, check=False, env=env, timeout=COACD_TIMEOUT_S
+            )
+        except subprocess.TimeoutExpired:
+            return None
+        if done.returncode != 0 or not result.is_file():
+            return None
+        return _load_hulls(result)
+
+
+def _decompose_piece(piece: trimesh.Trimesh, threshold: float, max_hulls: int) -> list[trimesh.Trimesh]:
+    """Convex pieces of one connected component: itself when already convex, else CoACD's decomposition with
+    automatic, then manifold preprocessing, else (with a warning) its convex hull."""
+    hull = piece.convex_hull
+    if piece.volume >= CONVEX_ENOUGH * hull.volume:
+        return [hull]
+    for mode in ("auto", "on"):
+        pieces = _decompose_isolated(piece, threshold, max_hulls, mode)
+        if pieces:
+            return [p.convex_hull for p in pieces]
+    warnings.warn(f"CoACD failed on a {len(piece.faces)}-face piece; using its convex hull", stacklevel=3)
+    return [hull]
 
 
 def convex_hulls(
     mesh: trimesh.Trimesh, threshold: float = HULL_THRESHOLD, max_hulls: int = MAX_HULLS_PER_PART
 ) -> list[trimesh.Trimesh]:
-    """Convex decomposition of one part, cached on disk by mesh content and parameters (re-export is instant)."""
+    """Convex decomposition of one part, cached on disk by mesh content and parameters (re-export is instant).
+
+    Each connected component is decomposed on its own (convex ones are kept whole), the non-convex ones
+    sharing the part's budget of ``max_hulls``.
+    """
     digest = hashlib.sha256()
     digest.update(np.ascontiguousarray(mesh.vertices, dtype=np.float64).tobytes())
     digest.update(np.ascontiguousarray(mesh.faces, dtype=np.int64).tobytes())
-    digest.update(f"{threshold}:{max_hulls}".encode())
+    digest.update(f"{threshold}:{max_hulls}:{CONVEX_ENOUGH}:{sorted(_COACD_SEARCH.items())}".encode())
     path = _cache_dir() / f"{digest.hexdigest()[:32]}.npz"
     if path.is_file():
-        with np.load(path) as data:
-            count = int(data["count"])
-            return [trimesh.Trimesh(data[f"v{i}"], data[f"f{i}"], process=False) for i in range(count)]
-    coacd = _import_coacd()
+        return _load_hulls(path)
+    components = mesh.split(only_watertight=False) if mesh.body_count > 1 else [mesh]
+    concave = sum(c.volume < CONVEX_ENOUGH * c.convex_hull.volume for c in components)
+    budget = max(2, max_hulls // max(concave, 1))
+    hulls = [hull for c in components for hull in _decompose_piece(c, threshold, budget)]
+    path.parent.mkdir(parents=True, exist_ok=True)
+    _save_hulls(path, [(hull.vertices, hull.faces) for hull in hulls])
+    return hulls
+
+
+def _coacd_worker(source: str, result: str, threshold: str, max_hulls: str, mode: str) -> None:
+    """Child side of :func:`_decompose_isolated`: read a mesh, write its CoACD pieces."""
+    import coacd
+
     coacd.set_log_level("error")
+    (mesh,) = _load_hulls(Path(source))
     pieces = coacd.run_coacd(
         coacd.Mesh(mesh.vertices, mesh.faces),
-        threshold=threshold,
-        max_convex_hull=max_hulls,
-        preprocess_resolution=30,
-        resolution=1000,
-        mcts_nodes=15,
-        mcts_iterations=60,
+        threshold=float(threshold),
+        max_convex_hull=int(max_hulls),
+        preprocess_mode=mode,
         seed=0,
+        **_COACD_SEARCH,
     )
-    hulls = [trimesh.Trimesh(v, f).convex_hull for v, f in pieces]
-    path.parent.mkdir(parents=True, exist_ok=True)
-    arrays = {"count": np.array(len(hulls))}
-    for i, hull in enumerate(hulls):
-        arrays[f"v{i}"], arrays[f"f{i}"] = hull.vertices, hull.faces
-    tmp = path.with_suffix(f".{os.getpid()}.tmp.npz")
-    np.savez(tmp, **arrays)
-    tmp.replace(path)
-    return hulls
+    _save_hulls(Path(result), [(np.asarray(v), np.asarray(f)) for v, f in pieces])
 
 
 def mass_properties(obj: AnnotatedObject) -> tuple[float, np.ndarray, np.ndarray]:
@@ -252,3 +329,7 @@ def assign_part_labels(
     if missing:
         raise FgDrakeError(f"{sdf_path}: no visual geometry found for parts {sorted(missing)}")
     return labels
+
+
+if __name__ == "__main__":
+    _coacd_worker(*sys.argv[1:])

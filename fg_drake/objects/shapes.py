@@ -8,6 +8,7 @@ Conventions: revolved bodies turn about +z; long tools lie along +x starting at 
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Sequence
 
 import manifold3d
@@ -54,7 +55,7 @@ def stroke(path: Sequence[Sequence[float]], width: float, segments: int = TUBE_S
     """A 2-D band of constant ``width`` along a polyline, with round ends (a 2-D capsule chain)."""
     pts = np.asarray(path, dtype=float)
     disk = Section.circle(width / 2.0, segments)
-    links = [Section.batch_hull([disk.translate(tuple(a)), disk.translate(tuple(b))]) for a, b in zip(pts, pts[1:])]
+    links = [Section.batch_hull([disk.translate(tuple(a)), disk.translate(tuple(b))]) for a, b in itertools.pairwise(pts)]
     return Section.batch_boolean(links, manifold3d.OpType.Add)
 
 
@@ -237,20 +238,6 @@ def tines(count: int, length: float, spread: float, radius: float, taper: float 
     ys = np.linspace(-spread / 2.0, spread / 2.0, count) if count > 1 else np.zeros(1)
     tine = along_x(Solid.cylinder(length, radius, radius * taper, segments))
     return union([tine.translate((0.0, float(y), 0.0)) for y in ys])
-
-
-def bend_up(solid: Solid, start_x: float, curvature: float) -> Solid:
-    """Curve a long part upwards beyond ``start_x``: z += curvature * (x - start_x)^2 (spoon and knife handles,
-    trowel necks). The solid is refined first so the bend is smooth."""
-    refined = solid.refine_to_length(0.01)
-
-    def warp(points: np.ndarray) -> np.ndarray:
-        out = np.array(points, dtype=float)
-        dx = np.clip(out[:, 0] - start_x, 0.0, None)
-        out[:, 2] += curvature * dx * dx
-        return out
-
-    return refined.warp_batch(warp)
 
 
 def trough(solid: Solid, depth: float, half_width: float) -> Solid:

@@ -70,3 +70,32 @@ def _solve_one(
     if not result.is_success():
         return None
     return result.GetSolution(q)[arm]
+
+
+def straight_line_ik(
+    model: PlanningModel,
+    X_WStart: RigidTransform,
+    X_WEnd: RigidTransform,
+    q_start: np.ndarray,
+    step: float = 0.02,
+    **tolerances: float,
+) -> list[np.ndarray] | None:
+    """Joint waypoints that keep the grasp frame on the straight segment from X_WStart to X_WEnd (fixed
+    orientation), each solved from the previous one; None when a point has no IK solution.
+
+    A joint-space line between the two end configurations can swing the hand centimetres off the segment,
+    enough for an open finger to hit the object it approaches.
+    """
+    p_start, p_end = X_WStart.translation(), X_WEnd.translation()
+    count = max(1, int(np.ceil(np.linalg.norm(p_end - p_start) / step)))
+    waypoints = [q_start]
+    for k in range(1, count + 1):
+        p = p_start + (p_end - p_start) * k / count
+        q = solve_grasp_frame_ik(
+            model, RigidTransform(X_WEnd.rotation(), p), waypoints[-1], min_distance=None, allow_flip=False,
+            **tolerances,
+        )
+        if q is None:
+            return None
+        waypoints.append(q)
+    return waypoints

@@ -16,19 +16,21 @@ MIN_SEGMENT_SECONDS = 0.6
 CHECK_STEP = 0.03  # rad between collision checks along a path
 
 
-def duration_for(model: PlanningModel, q_a: np.ndarray, q_b: np.ndarray, velocity_scale: float) -> float:
-    """Time for a rest-to-rest cubic move; its peak speed is 1.5x the mean, kept under the scaled limits."""
-    limits = velocity_scale * model.velocity_limits
-    return max(MIN_SEGMENT_SECONDS, 1.5 * float(np.max(np.abs(q_b - q_a) / limits)))
-
-
 def timed_path(
     model: PlanningModel, waypoints: list[np.ndarray], velocity_scale: float, start_time: float
 ) -> PiecewisePolynomial:
-    """A C2 cubic through the waypoints, at rest at both ends, each leg timed by its largest joint motion."""
-    times = [start_time]
-    for q_a, q_b in zip(waypoints[:-1], waypoints[1:]):
-        times.append(times[-1] + duration_for(model, q_a, q_b, velocity_scale))
+    """A C2 cubic through the waypoints, at rest at both ends.
+
+    Knot times follow each leg's largest joint motion over the scaled velocity limits; the whole is stretched
+    by 1.5, the peak-to-mean speed ratio of a rest-to-rest cubic, so no joint exceeds its scaled limit.
+    """
+    limits = velocity_scale * model.velocity_limits
+    legs = [float(np.max(np.abs(q_b - q_a) / limits)) for q_a, q_b in zip(waypoints[:-1], waypoints[1:])]
+    total = max(MIN_SEGMENT_SECONDS, 1.5 * sum(legs))
+    fractions = np.cumsum([0.0, *legs]) / max(sum(legs), 1e-9)
+    if sum(legs) < 1e-9:
+        fractions = np.linspace(0.0, 1.0, len(waypoints))
+    times = start_time + total * fractions
     knots = np.column_stack(waypoints)
     zero = np.zeros(knots.shape[0])
     return PiecewisePolynomial.CubicWithContinuousSecondDerivatives(times, knots, zero, zero)

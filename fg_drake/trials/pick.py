@@ -21,7 +21,7 @@ from fg_drake.grasping.gripper import MAX_OPENING
 from fg_drake.grasping.sampler import AntipodalSampler
 from fg_drake.perception.cloud import Intrinsics, crop, depth_to_cloud
 from fg_drake.perception.segmentation import Segment, segment_objects
-from fg_drake.planning.ik import solve_grasp_frame_ik
+from fg_drake.planning.ik import solve_grasp_frame_ik, straight_line_ik
 from fg_drake.planning.motion import plan_transfer, timed_path
 from fg_drake.planning.observe import solve_observe_pose
 from fg_drake.planning.planning_model import PlanningModel, build_planning_model
@@ -52,7 +52,7 @@ class TrialSetup:
     def create(cls, scenario: Scenario, cache_dir: Path) -> TrialSetup:
         planning = build_planning_model(scenario)
         q_observe = solve_observe_pose(planning, scenario, scenario.cameras["wrist"])
-        return cls(scenario, planning, q_observe, AntipodalSampler(), cache_dir)
+        return cls(scenario, planning, q_observe, AntipodalSampler(scenario.sampler), cache_dir)
 
 
 @dc.dataclass
@@ -129,36 +129,37 @@ def perceive(sim: _Sim, setup: TrialSetup, rng: np.random.Generator) -> tuple[Se
 @dc.dataclass
 class GraspPlan:
     candidate: GraspCandidate
-    to_pregrasp: list[np.ndarray]
-    q_pregrasp: np.ndarray
-    q_grasp: np.ndarray
-    q_lift: np.ndarray
+    to_pregrasp: list[np.ndarray]  # joint waypoints from the observation pose
+    approach: list[np.ndarray]  # straight line from pre-grasp into the grasp
+    lift: list[np.ndarray]  # straight line up
 
 
 def plan_grasp(setup: TrialSetup, candidate: GraspCandidate) -> tuple[GraspPlan | None, str]:
-    """IK for pre-grasp, grasp and lift, and a collision-free transfer from the observation pose."""
+    """IK for pre-grasp, straight-line approach and lift, and a collision-free transfer from the observation pose."""
     planning = setup.planning
     config = setup.scenario.planning
     X_WG = RigidTransform(candidate.X_WG)
     X_WPre = X_WG @ RigidTransform([0.0, 0.0, -config.pregrasp_distance])
-    tolerances = dict(
-        position_tolerance=config.position_tolerance,
-        orientation_tolerance=np.deg2rad(config.orientation_tolerance_deg),
-    )
+    tolerances = {
+        "position_tolerance": config.position_tolerance,
+        "orientation_tolerance": np.deg2rad(config.orientation_tolerance_deg),
+    }
     q_pre = solve_grasp_frame_ik(planning, X_WPre, setup.q_observe, min_distance=config.min_distance, **tolerances)
     if q_pre is None:
         return None, "no collision-free IK solution for the pre-grasp pose"
-    q_grasp = solve_grasp_frame_ik(planning, X_WG, q_pre, min_distance=None, allow_flip=False, **tolerances)
-    if q_grasp is None:
-        return None, "no IK solution for the grasp pose"
+    X_WPre = planning.X_WG(q_pre)  # the flip IK chose fixes the orientation of everything after it
+    X_WG = RigidTransform(X_WPre.rotation(), X_WG.translation())
+    approach = straight_line_ik(planning, X_WPre, X_WG, q_pre, **tolerances)
+    if approach is None:
+        return None, "no IK solution along the straight approach into the grasp"
     X_WLift = RigidTransform([0.0, 0.0, config.lift_height]) @ X_WG
-    q_lift = solve_grasp_frame_ik(planning, X_WLift, q_grasp, min_distance=None, allow_flip=False, **tolerances)
-    if q_lift is None:
-        return None, "no IK solution for the lift pose"
+    lift = straight_line_ik(planning, X_WG, X_WLift, approach[-1], **tolerances)
+    if lift is None:
+        return None, "no IK solution along the lift"
     transfer = plan_transfer(planning, setup.q_observe, q_pre, config.min_distance)
     if transfer is None:
         return None, "no collision-free path from the observation pose to the pre-grasp"
-    return GraspPlan(candidate, transfer, q_pre, q_grasp, q_lift), ""
+    return GraspPlan(candidate, transfer, approach, lift), ""
 
 
 def _move(sim: _Sim, setup: TrialSetup, waypoints: list[np.ndarray], speed: float, settle: float = 0.2) -> None:
@@ -174,7 +175,7 @@ def execute(sim: _Sim, setup: TrialSetup, plan: GraspPlan, target_name: str) -> 
     X_WO_start = sim.body_pose(target_name)
     z_start = X_WO_start.translation()[2]
     _move(sim, setup, plan.to_pregrasp, 1.0)
-    _move(sim, setup, [plan.q_pregrasp, plan.q_grasp], APPROACH_SPEED_SCALE)
+    _move(sim, setup, plan.approach, APPROACH_SPEED_SCALE)
     X_WO_now = sim.body_pose(target_name)
     shift = float(np.linalg.norm(X_WO_now.translation() - X_WO_start.translation()))
     tilt = float(np.rad2deg(np.arccos(np.clip(X_WO_start.rotation().col(2) @ X_WO_now.rotation().col(2), -1, 1))))
@@ -187,7 +188,7 @@ def execute(sim: _Sim, setup: TrialSetup, plan: GraspPlan, target_name: str) -> 
     closed_width = float(sim.output("gripper.measured_width")[0])
     if closed_width < MIN_HELD_WIDTH:
         return False, "the fingers closed on nothing", {"closed_width": closed_width}
-    _move(sim, setup, [plan.q_grasp, plan.q_lift], 0.5)
+    _move(sim, setup, plan.lift, 0.5)
     sim.advance(trials.hold_seconds)
     rise = sim.body_pose(target_name).translation()[2] - z_start
     held_width = float(sim.output("gripper.measured_width")[0])

@@ -5,10 +5,31 @@ from __future__ import annotations
 import numpy as np
 
 from fg_drake.objects.generators.base import (
-    BRISTLE, FOAM, PLASTIC, RUBBER, STEEL, WOOD, ClassInfo, Part, Size, handle_material, material, uniform,
+    BRISTLE,
+    FOAM,
+    PLASTIC,
+    RUBBER,
+    STEEL,
+    WOOD,
+    ClassInfo,
+    Part,
+    Size,
+    handle_material,
+    material,
+    uniform,
 )
 from fg_drake.objects.shapes import (
-    Solid, along_x, box, bristles, extrude, grid, plate, polygon, revolve_solid, round_handle, rounded_box, tube,
+    along_x,
+    box,
+    bristles,
+    extrude,
+    grid,
+    plate,
+    polygon,
+    revolve_solid,
+    round_handle,
+    rounded_box,
+    tube,
     union,
 )
 

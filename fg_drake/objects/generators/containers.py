@@ -5,10 +5,27 @@ from __future__ import annotations
 import numpy as np
 
 from fg_drake.objects.generators.base import (
-    CERAMIC, GLASS, PLASTIC, STEEL, WOOD, ClassInfo, Part, Size, material, uniform,
+    CERAMIC,
+    GLASS,
+    PLASTIC,
+    STEEL,
+    WOOD,
+    ClassInfo,
+    Part,
+    Size,
+    material,
+    uniform,
 )
 from fg_drake.objects.shapes import (
-    Solid, cylinder_z, grid, holes, revolve_shell, revolve_solid, tube, union, vessel,
+    Solid,
+    cylinder_z,
+    grid,
+    holes,
+    revolve_shell,
+    revolve_solid,
+    tube,
+    union,
+    vessel,
 )
 
 

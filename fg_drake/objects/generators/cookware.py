@@ -5,11 +5,33 @@ from __future__ import annotations
 import numpy as np
 
 from fg_drake.objects.generators.base import (
-    ALUMINIUM, BAKELITE, CERAMIC, PLASTIC, STEEL, WOOD, ClassInfo, Material, Part, Size, choice,
-    handle_material, material, uniform,
+    ALUMINIUM,
+    BAKELITE,
+    CERAMIC,
+    PLASTIC,
+    STEEL,
+    WOOD,
+    ClassInfo,
+    Material,
+    Part,
+    Size,
+    choice,
+    handle_material,
+    material,
+    uniform,
 )
 from fg_drake.objects.shapes import (
-    Solid, arc, difference, grid, holes, revolve_shell, revolve_solid, round_handle, rounded_box, tube, union,
+    Solid,
+    arc,
+    difference,
+    grid,
+    holes,
+    revolve_shell,
+    revolve_solid,
+    round_handle,
+    rounded_box,
+    tube,
+    union,
     vessel,
 )
 

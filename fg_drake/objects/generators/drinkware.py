@@ -5,7 +5,16 @@ from __future__ import annotations
 import numpy as np
 
 from fg_drake.objects.generators.base import (
-    CERAMIC, GLASS, PLASTIC, STEEL, ClassInfo, Part, Size, choice, material, uniform,
+    CERAMIC,
+    GLASS,
+    PLASTIC,
+    STEEL,
+    ClassInfo,
+    Part,
+    Size,
+    choice,
+    material,
+    uniform,
 )
 from fg_drake.objects.shapes import Solid, loop_handle, rounded_box, tube, vessel
 

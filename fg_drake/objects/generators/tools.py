@@ -5,12 +5,36 @@ from __future__ import annotations
 import numpy as np
 
 from fg_drake.objects.generators.base import (
-    ALUMINIUM, NYLON, PAPER, PLASTIC, RUBBER, STEEL, WOOD, ClassInfo, Part, Size, choice, handle_material, material,
+    ALUMINIUM,
+    NYLON,
+    PAPER,
+    PLASTIC,
+    RUBBER,
+    STEEL,
+    WOOD,
+    ClassInfo,
+    Part,
+    Size,
+    choice,
+    handle_material,
+    material,
     uniform,
 )
 from fg_drake.objects.shapes import (
-    Solid, along_x, arc, box, capsule, cylinder_z, extrude, plate, polygon, revolve_solid, round_handle, rounded_box,
-    tines, trough, tube, union,
+    Solid,
+    along_x,
+    arc,
+    box,
+    capsule,
+    plate,
+    polygon,
+    revolve_solid,
+    round_handle,
+    rounded_box,
+    tines,
+    trough,
+    tube,
+    union,
 )
 
 

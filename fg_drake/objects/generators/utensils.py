@@ -6,11 +6,36 @@ import numpy as np
 from manifold3d import OpType
 
 from fg_drake.objects.generators.base import (
-    PLASTIC, SILICONE, STEEL, WOOD, ClassInfo, Part, Size, choice, handle_material, material, uniform,
+    PLASTIC,
+    SILICONE,
+    STEEL,
+    WOOD,
+    ClassInfo,
+    Part,
+    Size,
+    choice,
+    handle_material,
+    material,
+    uniform,
 )
 from fg_drake.objects.shapes import (
-    Section, Solid, along_x, arc, bowl, box, capsule, ellipsoid, extrude, grid, holes, plate, polygon,
-    round_handle, rounded_box, tube, union,
+    Section,
+    Solid,
+    along_x,
+    arc,
+    bowl,
+    box,
+    capsule,
+    ellipsoid,
+    extrude,
+    grid,
+    holes,
+    plate,
+    polygon,
+    round_handle,
+    rounded_box,
+    tube,
+    union,
 )
 
 

@@ -1,0 +1,204 @@
+"""Manipulation primitives: each task's motion as a sequence of motion primitives on the hand pose X_WG.
+
+Motion primitives (move to a pose, move along a line, rotate about an axis, hold) produce hand poses; a task
+primitive chains them from rule-based heuristics as in the paper: the tool's operating direction (which tool
+axis must point where) and the effect point on the receptacle (where the working part must go). The hand holds
+the tool rigidly, so a desired tool pose X_WO maps to the hand pose X_WG = X_WO X_OG of the executed grasp.
+The same segments drive the robot (IK per pose, fg_drake.manipulation.trial) and a scripted hand in tests.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+
+import numpy as np
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.common.eigen_geometry import AngleAxis
+
+from fg_drake.manipulation.config import TASKS
+from fg_drake.manipulation.scenes import NAIL_TOP, RECEIVER_MARKER, TaskScene
+
+_Z = np.array([0.0, 0.0, 1.0])
+APPROACH_CLEARANCE = 0.08  # m above the effect point before descending
+PRESS_DEPTH = 0.003  # m the working part is pushed into a surface it scrubs
+
+
+@dc.dataclass
+class Segment:
+    """One motion primitive: the hand passes through ``X_WG`` (from where the previous segment ended)."""
+
+    name: str
+    X_WG: list[RigidTransform]
+    speed: float = 1.0  # fraction of the robot's velocity scale
+    free: bool = False  # a free-space move: plan around obstacles to the last pose
+    hold_seconds: float = 0.0  # wait at the end
+    grip_force: float | None = None  # N commanded from the start of this segment (None: keep)
+
+
+@dc.dataclass
+class ToolMotion:
+    """Builds segments on desired tool poses, starting from the tool's pose in the hand."""
+
+    X_OG: RigidTransform
+    X_WO: RigidTransform
+    segments: list[Segment] = dc.field(default_factory=list)
+
+    def through(self, name: str, poses: list[RigidTransform], **kwargs) -> None:
+        """Pass the tool through the given poses."""
+        self.segments.append(Segment(name, [X @ self.X_OG for X in poses], **kwargs))
+        self.X_WO = poses[-1]
+
+    def move_to(self, name: str, X_WO: RigidTransform, **kwargs) -> None:
+        self.through(name, [X_WO], free=True, **kwargs)
+
+    def line(self, name: str, p_WO: np.ndarray, steps: int = 4, R_WO: RotationMatrix | None = None, **kwargs) -> None:
+        """Straight line of the tool origin to ``p_WO`` (orientation slerped to ``R_WO``)."""
+        start = self.X_WO
+        q0, q1 = start.rotation().ToQuaternion(), (R_WO or start.rotation()).ToQuaternion()
+        poses = [RigidTransform(RotationMatrix(q0.slerp(s, q1)), (1 - s) * start.translation() + s * np.asarray(p_WO))
+                 for s in np.linspace(0, 1, steps + 1)[1:]]
+        self.through(name, poses, **kwargs)
+
+    def rotate_about(self, name: str, p_W: np.ndarray, axis_W: np.ndarray, angle: float, steps: int = 6,
+                     **kwargs) -> None:
+        """Rotate the tool by ``angle`` about the line through ``p_W`` along ``axis_W``."""
+        start = self.X_WO
+        axis = np.asarray(axis_W) / np.linalg.norm(axis_W)
+        poses = []
+        for s in np.linspace(0, 1, steps + 1)[1:]:
+            R = RotationMatrix(AngleAxis(s * angle, axis))
+            X_rot = RigidTransform(p_W) @ RigidTransform(R) @ RigidTransform(-np.asarray(p_W))
+            poses.append(X_rot @ start)
+        self.through(name, poses, **kwargs)
+
+    def hold(self, name: str, seconds: float, **kwargs) -> None:
+        self.through(name, [self.X_WO], hold_seconds=seconds, **kwargs)
+
+
+def rotation_taking(a: np.ndarray, b: np.ndarray) -> RotationMatrix:
+    """The smallest rotation that turns direction ``a`` into ``b`` (about a horizontal axis when opposite)."""
+    a, b = a / np.linalg.norm(a), b / np.linalg.norm(b)
+    axis = np.cross(a, b)
+    if np.linalg.norm(axis) < 1e-9:
+        if a @ b > 0:
+            return RotationMatrix()
+        axis = np.cross(a, [1.0, 0.0, 0.0] if abs(a[0]) < 0.9 else [0.0, 1.0, 0.0])
+    return RotationMatrix(AngleAxis(float(np.arccos(np.clip(a @ b, -1, 1))), axis / np.linalg.norm(axis)))
+
+
+def _centroid(scene: TaskScene, parts: tuple[str, ...]) -> np.ndarray:
+    return np.mean([scene.tool_object.parts[p].centroid for p in parts], axis=0)
+
+
+def _extreme(scene: TaskScene, parts: tuple[str, ...], direction_O: np.ndarray) -> np.ndarray:
+    """The point of the parts farthest along ``direction_O`` (a working face), on the parts' centre line."""
+    vertices = np.concatenate([scene.tool_object.parts[p].vertices for p in parts])
+    center = _centroid(scene, parts)
+    return center + direction_O * float(np.max((vertices - center) @ direction_O))
+
+
+def _horizontal(v: np.ndarray) -> np.ndarray:
+    h = np.array([v[0], v[1], 0.0])
+    return h / np.linalg.norm(h)
+
+
+def _posed(R_WO: RotationMatrix, p_O: np.ndarray, p_W: np.ndarray) -> RigidTransform:
+    """The tool pose with orientation R_WO that puts its point p_O at p_W."""
+    return RigidTransform(R_WO, np.asarray(p_W) - R_WO @ np.asarray(p_O))
+
+
+def plan_primitive(scene: TaskScene, X_WO: RigidTransform, X_OG: RigidTransform, X_WR: RigidTransform | None,
+                   hold_force: float) -> list[Segment]:
+    """The task's segments, from the held tool's pose ``X_WO`` and the receptacle's pose ``X_WR``."""
+    config = scene.config
+    use = TASKS[config.task].tools[config.tool]
+    motion = ToolMotion(X_OG, X_WO)
+    work_O, hold_O = _centroid(scene, use.work), _centroid(scene, use.hold)
+    R_WO = X_WO.rotation()
+    task = config.task
+    c = scene.container
+    if task == "bean_pouring":
+        mouth_O = np.array([*work_O[:2], scene.tool_object.parts["body"].bounds[1, 2]])
+        d = _horizontal(R_WO @ (work_O - hold_O))  # tilt away from the handle
+        height = float(scene.tool_object.parts["body"].bounds[1, 2])  # the mug's bottom must clear the rim
+        pivot = X_WR.translation() + [0, 0, c.floor + c.depth + height + 0.01]
+        motion.move_to("above bowl", _posed(R_WO, mouth_O, pivot - 0.02 * d))
+        motion.rotate_about("tilt", pivot, np.cross(_Z, d), np.deg2rad(config.pour_tilt_deg), steps=8, speed=0.4)
+        motion.hold("pour", 1.5)
+        motion.rotate_about("untilt", pivot, np.cross(_Z, d), -np.deg2rad(config.pour_tilt_deg), steps=4)
+    elif task in ("bean_scooping", "ingredients_mixing"):
+        u = R_WO @ (work_O - hold_O)  # handle -> bowl
+        floor = X_WR.translation() + [0, 0, c.floor]
+        rim = c.floor + c.depth
+        if task == "bean_scooping":
+            tilt = rotation_taking(u, _horizontal(u) * np.cos(0.6) - _Z * np.sin(0.6)) @ R_WO
+            motion.move_to("above pot", _posed(tilt, work_O, floor + [0, 0, rim + APPROACH_CLEARANCE]))
+            start = floor - 0.03 * _horizontal(u) + [0, 0, 0.012]
+            motion.line("dip", _posed(tilt, work_O, start).translation(), speed=0.3)
+            level = rotation_taking(u, _horizontal(u) * np.cos(0.15) + _Z * np.sin(0.15)) @ R_WO
+            motion.line("scoop", _posed(level, work_O, start + 0.05 * _horizontal(u) + [0, 0, 0.01]).translation(),
+                        R_WO=level, speed=0.2)
+            motion.line("lift", _posed(level, work_O, floor + [0, 0, rim + 0.10]).translation(), speed=0.2)
+            motion.hold("show", 0.5)
+        else:
+            down = rotation_taking(u, -_Z * np.cos(0.3) + _horizontal(u) * np.sin(0.3)) @ R_WO
+            ring = 0.45 * c.inner_radius
+            center = floor + [0, 0, 0.025]
+            motion.move_to("above pot", _posed(down, work_O, center + [ring, 0, rim + APPROACH_CLEARANCE]))
+            motion.line("dip", _posed(down, work_O, center + [ring, 0, 0]).translation(), speed=0.3)
+            angles = np.linspace(0, 2.3 * np.pi, 24)[1:]
+            poses = [_posed(down, work_O, center + ring * np.array([np.cos(a), np.sin(a), 0])) for a in angles]
+            motion.through("stir", poses, speed=0.4)
+            motion.line("lift", motion.X_WO.translation() + [0, 0, rim + 0.05], speed=0.3)
+    elif task == "nail_pounding":
+        y = np.array([0.0, 1.0, 0.0])
+        face_dir = y if (R_WO @ y)[2] < 0 else -y  # the striking face that already points lower
+        down = rotation_taking(R_WO @ face_dir, -_Z) @ R_WO
+        face_O = _extreme(scene, ("head",), face_dir)
+        nail_top = X_WR.translation() + [0, 0, NAIL_TOP]
+        motion.move_to("raise", _posed(down, face_O, nail_top + [0, 0, 0.10]))
+        for k in range(config.strikes):
+            motion.line(f"strike {k + 1}", _posed(down, face_O, nail_top - [0, 0, 0.015]).translation(), steps=1,
+                        speed=2.0)
+            motion.line(f"raise {k + 1}", _posed(down, face_O, nail_top + [0, 0, 0.10]).translation(), steps=1)
+    elif task == "knife_handover":
+        hand_W = X_WR.multiply(RECEIVER_MARKER)
+        toward = _horizontal(hand_W - X_WO.multiply(hold_O))
+        R = rotation_taking(R_WO @ (work_O - hold_O), toward) @ R_WO
+        reach = float(np.linalg.norm(work_O - hold_O))
+        motion.move_to("present", _posed(R, hold_O, hand_W - toward * (reach + 0.07)))
+        motion.hold("offer", 1.0)
+    elif task == "bottle_opening":
+        axis_point = X_WO.multiply(_centroid(scene, ("cap",)))
+        turn = np.deg2rad(config.min_cap_turn_deg + 30.0)
+        motion.rotate_about("twist", axis_point, -_Z, turn, steps=int(np.ceil(turn / np.deg2rad(20))), speed=0.5)
+        motion.hold("release", 0.3)
+    elif task in ("dish_washing", "mug_cleaning"):
+        n_O = (work_O - hold_O) / np.linalg.norm(work_O - hold_O)
+        face_O = _extreme(scene, use.work, n_O)
+        if task == "dish_washing":
+            R = rotation_taking(R_WO @ n_O, -_Z) @ R_WO
+            top = X_WR.translation() + [0, 0, 0.012 - PRESS_DEPTH]
+            s = np.array([0.0, 1.0, 0.0])
+            motion.move_to("above plate", _posed(R, face_O, top - 0.06 * s + [0, 0, 0.04]))
+            motion.line("touch", _posed(R, face_O, top - 0.06 * s).translation(), steps=2, speed=0.2)
+            for k, end in enumerate((0.06, -0.06, 0.06)):
+                motion.line(f"stroke {k + 1}", _posed(R, face_O, top + end * s).translation(), steps=6, speed=0.2)
+            motion.line("lift", motion.X_WO.translation() + [0, 0, 0.06], steps=1)
+        else:
+            d = _horizontal(X_WR.translation() - X_WO.translation())
+            R = rotation_taking(R_WO @ n_O, d) @ R_WO
+            wall = X_WR.translation() - d * (c.inner_radius + 0.006 - PRESS_DEPTH)
+            motion.move_to("beside mug", _posed(R, face_O, wall - 0.04 * d + [0, 0, 0.07]))
+            motion.line("touch", _posed(R, face_O, wall + [0, 0, 0.07]).translation(), steps=2, speed=0.2)
+            for k, z in enumerate((0.03, 0.085, 0.03)):
+                motion.line(f"stroke {k + 1}", _posed(R, face_O, wall + [0, 0, z]).translation(), steps=5, speed=0.2)
+            motion.line("back off", motion.X_WO.translation() - 0.05 * d, steps=1)
+    elif task == "ketchup_squeezing":
+        R = rotation_taking(R_WO @ (work_O - hold_O), -_Z) @ R_WO
+        tip_O = _extreme(scene, use.work, (work_O - hold_O) / np.linalg.norm(work_O - hold_O))
+        motion.move_to("over plate", _posed(R, tip_O, X_WR.translation() + [0, 0, 0.10]))
+        motion.hold("squeeze", config.squeeze_seconds + 0.3, grip_force=config.squeeze_force)
+        motion.hold("relax", 0.3, grip_force=hold_force)
+    return motion.segments
+

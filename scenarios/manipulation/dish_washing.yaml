@@ -1,0 +1,11 @@
+# Task-oriented manipulation: Dish Washing. The `manipulation:` section is fg_drake.manipulation.config.ManipulationConfig
+# (see docs/manipulation.md); the other keys are the ordinary scenario's.
+random_seed: 11
+trials:
+  count: 10
+  output_dir: runs/manipulation/dish_washing
+manipulation:
+- task: dish_washing
+  tool: scrub brush
+  receptacle: plate
+  min_sweep_length: 0.1

@@ -1,0 +1,10 @@
+# Task-oriented manipulation: Ketchup Squeezing. The `manipulation:` section is fg_drake.manipulation.config.ManipulationConfig
+# (see docs/manipulation.md); the other keys are the ordinary scenario's.
+random_seed: 11
+trials:
+  count: 10
+  output_dir: runs/manipulation/ketchup_squeezing
+manipulation:
+- task: ketchup_squeezing
+  tool: squeeze bottle
+  receptacle: plate

@@ -1,0 +1,11 @@
+# Task-oriented manipulation: Mug Cleaning. The `manipulation:` section is fg_drake.manipulation.config.ManipulationConfig
+# (see docs/manipulation.md); the other keys are the ordinary scenario's.
+random_seed: 11
+trials:
+  count: 10
+  output_dir: runs/manipulation/mug_cleaning
+manipulation:
+- task: mug_cleaning
+  tool: sponge
+  receptacle: mug
+  min_sweep_length: 0.06

@@ -1,0 +1,177 @@
+"""Manipulation tasks: config errors, scene physics, and each success check on a scripted good and bad run.
+
+The scripted runs hold the tool in a PD-driven hand (fg_drake.manipulation.scripted) with a grasp from above on
+the part the task needs, lift it and run the task's primitive. The bad run plans the same primitive against the
+receptacle moved 25 cm aside (pouring over the table, striking beside the nail, ...), or for bottle opening a
+turn too short; its check must fail. Pounding, opening and handover take about a second and run by default;
+the tasks with beans or scrubbing contact take 5-20 s each and are marked slow.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+from pathlib import Path
+
+import numpy as np
+import pytest
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+
+from fg_drake.errors import FgDrakeError
+from fg_drake.manipulation.config import TASKS, ManipulationConfig, check_config, load_manipulation
+from fg_drake.manipulation.primitives import ToolMotion, plan_primitive, rotation_taking
+from fg_drake.manipulation.scenes import build_task_scene, hold_joint_friction, nail_block_sdf
+from fg_drake.manipulation.scripted import run_scripted
+from fg_drake.paths import scenarios_dir
+
+SCENARIOS = sorted((scenarios_dir() / "manipulation").glob("*.yaml"))
+TOOLS = {
+    "bean_pouring": ("mug", "bowl"),
+    "nail_pounding": ("hammer", "nail block"),
+    "bottle_opening": ("capped bottle", ""),
+    "knife_handover": ("knife", "receiver"),
+    "ingredients_mixing": ("wooden spoon", "pot"),
+    "bean_scooping": ("tablespoon", "pot"),
+    "dish_washing": ("scrub brush", "plate"),
+    "mug_cleaning": ("sponge", "mug"),
+    "ketchup_squeezing": ("squeeze bottle", "plate"),
+}
+
+
+# --- configuration ----------------------------------------------------------------------------------------------
+
+def test_every_scenario_loads_and_all_tasks_has_nine():
+    assert len(SCENARIOS) == 10
+    for path in SCENARIOS:
+        configs = load_manipulation(path)
+        assert configs and all(c.task in TASKS for c in configs)
+    assert [c.task for c in load_manipulation(scenarios_dir() / "manipulation" / "all_tasks.yaml")] == list(TASKS)
+
+
+@pytest.mark.parametrize(
+    "changes, message",
+    [
+        (dict(task="bean_pouring", tool="hammer", receptacle="bowl"), "a hammer cannot do bean_pouring"),
+        (dict(task="bean_pouring", tool="mug", receptacle=""), "needs a bowl, none is given"),
+        (dict(task="nail_pounding", tool="hammer", receptacle="plate"), "'plate' does not fit nail_pounding"),
+        (dict(task="bottle_opening", tool="capped bottle", receptacle="bowl"), "needs no receptacle"),
+        (dict(task="juggling", tool="mug", receptacle="bowl"), "'juggling' is not one of"),
+        (dict(task="bean_pouring", tool="mug", receptacle="bowl", squeeze_force=500.0), "squeeze_force"),
+    ],
+)
+def test_bad_config_is_one_clear_error(changes, message):
+    with pytest.raises(FgDrakeError, match=message):
+        check_config(dc.replace(ManipulationConfig(), **changes))
+
+
+def test_bad_scenario_file_names_the_entry(tmp_path: Path):
+    path = tmp_path / "bad.yaml"
+    path.write_text("manipulation:\n- {task: knife_handover, tool: tablespoon, receptacle: receiver}\n")
+    with pytest.raises(FgDrakeError, match=r"bad.yaml: manipulation\[0\].tool: a tablespoon cannot do knife_handover"):
+        load_manipulation(path)
+    path.write_text("random_seed: 1\n")
+    with pytest.raises(FgDrakeError, match="section is missing"):
+        load_manipulation(path)
+
+
+def test_rotation_taking_turns_a_onto_b():
+    for a, b in [([1, 0, 0], [0, 0, -1]), ([0, 0, 1], [0, 0, -1]), ([0.3, 0.2, 0.9], [0.3, 0.2, 0.9])]:
+        a, b = np.asarray(a, float), np.asarray(b, float)
+        np.testing.assert_allclose(rotation_taking(a, b) @ (a / np.linalg.norm(a)), b / np.linalg.norm(b), atol=1e-9)
+
+
+# --- scene physics ----------------------------------------------------------------------------------------------
+
+def test_nail_stays_under_its_weight_and_slides_when_struck():
+    """The nail's joint friction: a 5 N push does not drive it measurably, a 40 N push drives it to the stop."""
+    from pydrake.multibody.plant import ExternallyAppliedSpatialForce
+    from pydrake.multibody.math import SpatialForce
+
+    builder = DiagramBuilder()
+    plant, _ = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.002, discrete_contact_approximation="sap"), builder)
+    (block,) = Parser(plant).AddModelsFromString(nail_block_sdf("block"), "sdf")
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("block", block))
+    plant.Finalize()
+    simulator = Simulator(builder.Build())
+    context = simulator.get_mutable_context()
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    hold_joint_friction(plant, context, [block])
+    joint = plant.GetJointByName("nail_slide", block)
+    travel = []
+    for push in (0.0, 5.0, 40.0):
+        force = ExternallyAppliedSpatialForce()
+        force.body_index = plant.GetBodyByName("nail", block).index()
+        force.F_Bq_W = SpatialForce(np.zeros(3), [0.0, 0.0, -push])
+        plant.get_applied_spatial_force_input_port().FixValue(plant_context, [force])
+        start = joint.get_translation(plant_context)
+        simulator.AdvanceTo(context.get_time() + 0.3)
+        travel.append(start - joint.get_translation(plant_context))
+    assert travel[0] < 1e-4 and travel[1] < 1e-3 and travel[2] > 0.02
+
+
+def test_scene_places_beans_inside_the_pot(tmp_path: Path):
+    config = ManipulationConfig(task="bean_scooping", tool="tablespoon", tool_instance=0, receptacle="pot")
+    scene = build_task_scene(config, np.random.default_rng(0), tmp_path)
+    assert len(scene.beans) == config.num_beans
+    p_R = np.array([scene.X_WR.inverse().multiply(X.translation()) for X in scene.bean_poses])
+    assert np.all(np.hypot(p_R[:, 0], p_R[:, 1]) < scene.container.inner_radius)
+    assert np.all(p_R[:, 2] > scene.container.floor)
+    assert [o.name for o in scene.scene_objects()][:2] == ["tool", "receptacle"]
+
+
+# --- scripted good and bad executions -------------------------------------------------------------------------
+
+def _scripted(task: str, bad: bool, tmp_path: Path):
+    tool, receptacle = TOOLS[task]
+    extra = {"min_sweep_length": 0.06} if task == "mug_cleaning" else {}
+    config = ManipulationConfig(task=task, tool=tool, tool_instance=0, receptacle=receptacle, placement_jitter=0.0,
+                                **extra)
+    scene = build_task_scene(config, np.random.default_rng(0), tmp_path)
+    use = TASKS[task].tools[tool]
+    hold_O = np.mean([scene.tool_object.parts[p].centroid for p in use.hold], axis=0)
+    X_OG = RigidTransform(RotationMatrix.MakeXRotation(np.pi), hold_O)  # from above, on the part to hold
+    opening = task == "bottle_opening"
+    motion = ToolMotion(X_OG, scene.X_WO)
+    if not opening:
+        motion.line("lift", scene.X_WO.translation() + [0, 0, 0.12], steps=2)
+    X_WR = scene.X_WR
+    plan_scene = scene
+    if bad and opening:
+        plan_scene = dc.replace(scene, config=dc.replace(config, min_cap_turn_deg=60.0))
+    elif bad:
+        X_WR = RigidTransform([0.0, 0.25, 0.0]) @ X_WR
+    segments = motion.segments + plan_primitive(plan_scene, motion.X_WO, X_OG, X_WR, hold_force=60.0)
+    if bad and task == "ketchup_squeezing":
+        segments = motion.segments + plan_primitive(scene, motion.X_WO, X_OG, scene.X_WR, hold_force=60.0)
+        segments = [dc.replace(s, grip_force=None) for s in segments]  # over the plate but never squeezing
+    return run_scripted(scene, X_OG, scene.X_WO, segments, held_body="cap" if opening else "",
+                        held_parts=frozenset(use.hold))
+
+
+FAST = ("nail_pounding", "bottle_opening", "knife_handover")  # about a second each
+CASES = [t if t in FAST else pytest.param(t, marks=pytest.mark.slow) for t in TOOLS]
+# Good runs that do not pass yet (see docs/manipulation.md, "Open problems"); strict, so a fix shows up.
+OPEN = {
+    "ingredients_mixing": "the scripted hand's roll-pitch-yaw joints are singular with the spoon pointing down",
+    "bean_scooping": "the dip-and-slide scoop leaves no bean in the tablespoon's shallow bowl",
+    "dish_washing": "no bristle contact with the plate is detected during the strokes",
+}
+GOOD_CASES = [
+    pytest.param(t, marks=[pytest.mark.slow, pytest.mark.xfail(strict=True, reason=OPEN[t])]) if t in OPEN else c
+    for t, c in zip(TOOLS, CASES)
+]
+
+
+@pytest.mark.parametrize("task", GOOD_CASES)
+def test_check_passes_a_good_execution(task, tmp_path):
+    run = _scripted(task, bad=False, tmp_path=tmp_path)
+    assert run.result.passed, run.result
+
+
+@pytest.mark.parametrize("task", CASES)
+def test_check_fails_a_bad_execution(task, tmp_path):
+    run = _scripted(task, bad=True, tmp_path=tmp_path)
+    assert not run.result.passed, run.result
