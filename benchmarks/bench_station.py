@@ -15,7 +15,7 @@ import numpy as np
 
 from fg_drake.paths import scenarios_dir
 from fg_drake.scenario import load_scenario
-from fg_drake.trials.pick import TrialSetup, _build_sim, run_pick_trial
+from fg_drake.trials.pick import TrialSetup, build_sim, draw_scene, run_pick_trial
 
 
 def main() -> None:
@@ -26,7 +26,8 @@ def main() -> None:
     scenario = load_scenario(args.scenario)
     setup = TrialSetup.create(scenario, Path(tempfile.mkdtemp()) / "cache")
 
-    sim, _ = _build_sim(setup, np.random.default_rng(0), None)
+    objects, poses = draw_scene(setup, np.random.default_rng(0))
+    sim = build_sim(setup, objects, poses, None)
     sim.advance(0.2)
     renders = []
     for i in range(5):

@@ -24,6 +24,7 @@ from pydrake.visualization import VisualizationConfig
 
 from fg_drake.errors import ScenarioError
 from fg_drake.grasping.sampler import SamplerConfig
+from fg_drake.manipulation.config import ManipulationConfig, check_config
 
 ARM_JOINTS = tuple(f"joint_{i}" for i in range(1, 8))
 HOME_Q = (0.0, 0.26179939, np.pi, -2.26892803, 0.0, 0.95993109, np.pi / 2)
@@ -173,6 +174,7 @@ class Scenario:
     sampler: SamplerConfig = dc.field(default_factory=SamplerConfig)
     planning: PlanningConfig = dc.field(default_factory=PlanningConfig)
     trials: TrialsConfig = dc.field(default_factory=TrialsConfig)
+    manipulation: list[ManipulationConfig] = dc.field(default_factory=list)  # task-oriented manipulation trials
     visualization: VisualizationConfig = dc.field(default_factory=VisualizationConfig)
     source_path: str = ""  # set by load_scenario; relative object paths resolve against it
 
@@ -242,6 +244,8 @@ def validate(scenario: Scenario, path: Path | str) -> None:
         raise ScenarioError(f"{path}: robot.home_q: needs 7 joint positions, got {len(scenario.robot.home_q)}")
     if not 20.0 <= scenario.robot.grip_force <= 235.0:
         raise ScenarioError(f"{path}: robot.grip_force: {scenario.robot.grip_force} N is outside 20-235 N")
+    for index, manipulation in enumerate(scenario.manipulation):
+        check_config(manipulation, f"{path}: manipulation[{index}]")
     if scenario.trials.count < 1:
         raise ScenarioError(f"{path}: trials.count: must be at least 1, got {scenario.trials.count}")
     if not 1 <= scenario.trials.objects_per_trial <= len(scenario.objects):

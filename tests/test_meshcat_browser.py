@@ -11,7 +11,7 @@ from PIL import Image
 from fg_drake.errors import FgDrakeError
 from fg_drake.paths import scenarios_dir
 from fg_drake.scenario import load_scenario
-from fg_drake.trials.pick import TrialSetup, _build_sim, perceive
+from fg_drake.trials.pick import TrialSetup, build_sim, draw_scene, perceive
 from fg_drake.trials.runner import start_meshcat
 from fg_drake.viz.chromium import CHROMIUM, ChromiumPage
 from fg_drake.viz.cloud import draw_cloud
@@ -35,7 +35,9 @@ def meshcat(tmp_path_factory):
         load_scenario(scenarios_dir() / "quickstart.yaml"), tmp_path_factory.mktemp("cache")
     )
     meshcat = start_meshcat()
-    sim, names = _build_sim(setup, np.random.default_rng(0), meshcat)
+    objects, poses = draw_scene(setup, np.random.default_rng(0))
+    sim = build_sim(setup, objects, poses, meshcat)
+    names = [o.name for o in objects]
     sim.advance(0.1)
     segment, candidates, reason = perceive(sim, setup, np.random.default_rng(1))
     assert candidates, reason

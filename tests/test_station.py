@@ -7,7 +7,7 @@ import pytest
 
 from fg_drake.paths import scenarios_dir
 from fg_drake.scenario import load_scenario
-from fg_drake.trials.pick import TrialSetup, _build_sim, run_pick_trial
+from fg_drake.trials.pick import TrialSetup, build_sim, draw_scene, run_pick_trial
 
 
 @pytest.fixture(scope="module")
@@ -17,7 +17,9 @@ def setup(tmp_path_factory):
 
 
 def test_station_ports_and_images(setup):
-    sim, names = _build_sim(setup, np.random.default_rng(0), None)
+    objects, poses = draw_scene(setup, np.random.default_rng(0))
+    sim = build_sim(setup, objects, poses, None)
+    names = [o.name for o in objects]
     diagram = sim.station.diagram
     for port in ("arm.desired_state", "gripper.command_width", "gripper.command_force"):
         assert diagram.HasInputPort(port)
@@ -35,7 +37,8 @@ def test_station_ports_and_images(setup):
 
 
 def test_arm_holds_its_pose_under_gravity(setup):
-    sim, _ = _build_sim(setup, np.random.default_rng(1), None)
+    objects, poses = draw_scene(setup, np.random.default_rng(1))
+    sim = build_sim(setup, objects, poses, None)
     plant = sim.station.plant
     q0 = plant.GetPositions(plant.GetMyContextFromRoot(sim.context), sim.station.arm)
     sim.advance(1.0)

@@ -21,12 +21,14 @@ from pydrake.visualization import ApplyVisualizationConfig
 
 from fg_drake.errors import ScenarioError
 from fg_drake.scenario import ARM_JOINTS, Scenario
+from fg_drake.objects.sdf_export import PART_LABEL_BASE, assign_part_labels
 from fg_drake.station.cameras import add_camera
 from fg_drake.station.gripper_driver import GripperDriver
 from fg_drake.station.parsing import make_parser
 from fg_drake.station.scene_objects import SceneObject
 
 ARM_MODEL, GRIPPER_MODEL = "gen3", "gripper"
+OBJECT_LABEL_STRIDE = 64  # render labels reserved per annotated object (parts)
 
 
 @dc.dataclass
@@ -40,6 +42,7 @@ class Station:
     gripper: ModelInstanceIndex
     objects: dict[str, ModelInstanceIndex]
     scene_objects: list[SceneObject]
+    object_labels: dict[str, dict[int, str]]  # object -> render label -> part ("whole" for unannotated)
     cameras: dict[str, CameraConfig]
     meshcat: Meshcat | None
 
@@ -97,12 +100,18 @@ def build_station(
     arm = plant.GetModelInstanceByName(ARM_MODEL)
     gripper = plant.GetModelInstanceByName(GRIPPER_MODEL)
     objects: dict[str, ModelInstanceIndex] = {}
-    for scene_obj in scene_objects:
+    object_labels: dict[str, dict[int, str]] = {}
+    parser.SetAutoRenaming(True)
+    for k, scene_obj in enumerate(scene_objects):
         if scene_obj.sdf_text is not None:
             (instance,) = parser.AddModelsFromString(scene_obj.sdf_text, "sdf")
+            body = plant.GetBodyByName(scene_obj.body_name, instance)
+            object_labels[scene_obj.name] = {int(body.index()): "whole"}  # the plant labels bodies by index
         else:
             (instance,) = parser.AddModels(str(scene_obj.sdf_path))
             plant.RenameModelInstance(instance, scene_obj.name)
+            first = PART_LABEL_BASE + OBJECT_LABEL_STRIDE * k
+            object_labels[scene_obj.name] = assign_part_labels(plant, scene_graph, instance, scene_obj.sdf_path, first)
         objects[scene_obj.name] = instance
     plant.Finalize()
     _check_arm_actuators(plant, arm)
@@ -141,4 +150,6 @@ def build_station(
         ApplyVisualizationConfig(scenario.visualization, builder, meshcat=meshcat)
     diagram = builder.Build()
     diagram.set_name("station")
-    return Station(diagram, plant, scene_graph, arm, gripper, objects, scene_objects, dict(scenario.cameras), meshcat)
+    return Station(
+        diagram, plant, scene_graph, arm, gripper, objects, scene_objects, object_labels, dict(scenario.cameras), meshcat
+    )

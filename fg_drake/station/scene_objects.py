@@ -31,7 +31,6 @@ class SceneObject:
     radius: float = 0.05  # m, footprint radius used to keep objects apart
     class_name: str = ""
     annotated: object | None = None  # fg_drake.objects.model.AnnotatedObject where parts are known
-    part_labels: dict[str, int] = dc.field(default_factory=dict)  # part -> render label id
 
 
 def _inertia_box(mass: float, x: float, y: float, z: float) -> tuple[float, float, float]:

@@ -28,7 +28,7 @@ from fg_drake.planning.planning_model import PlanningModel, build_planning_model
 from fg_drake.scenario import Scenario
 from fg_drake.station.build import Station, build_station
 from fg_drake.station.cameras import camera_pose, image_array, intrinsics
-from fg_drake.station.scene_objects import draw_poses, scene_object
+from fg_drake.station.scene_objects import SceneObject, draw_poses, scene_object
 from fg_drake.systems.command_source import CommandSource, GripperStep
 from fg_drake.trials.records import TrialRecord
 
@@ -56,7 +56,7 @@ class TrialSetup:
 
 
 @dc.dataclass
-class _Sim:
+class Sim:
     station: Station
     simulator: Simulator
     commands: CommandSource
@@ -81,12 +81,20 @@ class _Sim:
         return plant.EvalBodyPoseInWorld(plant.GetMyContextFromRoot(self.context), body)
 
 
-def _build_sim(setup: TrialSetup, rng: np.random.Generator, meshcat: Meshcat | None) -> tuple[_Sim, list[str]]:
+def draw_scene(setup: TrialSetup, rng: np.random.Generator) -> tuple[list[SceneObject], list[RigidTransform]]:
+    """The trial's objects (``trials.objects_per_trial`` drawn from the scenario's list) and their poses."""
     scenario = setup.scenario
     chosen = rng.choice(len(scenario.objects), size=scenario.trials.objects_per_trial, replace=False)
     configs = [scenario.objects[i] for i in chosen]
     objects = [scene_object(c, scenario, rng, setup.cache_dir) for c in configs]
-    poses = draw_poses(objects, configs, rng, scenario.workspace.table_z)
+    return objects, draw_poses(objects, configs, rng, scenario.workspace.table_z)
+
+
+def build_sim(
+    setup: TrialSetup, objects: list[SceneObject], poses: list[RigidTransform], meshcat: Meshcat | None = None
+) -> Sim:
+    """Station + CommandSource in a simulator, the arm at the observation pose, the gripper open."""
+    scenario = setup.scenario
     station = build_station(scenario, objects, poses, meshcat)
     builder = DiagramBuilder()
     builder.AddSystem(station.diagram)
@@ -102,10 +110,10 @@ def _build_sim(setup: TrialSetup, rng: np.random.Generator, meshcat: Meshcat | N
     station.plant.SetPositions(plant_context, station.gripper, np.full(2, MAX_OPENING / 2))
     commands.set_gripper_steps(context, [GripperStep(0.0, MAX_OPENING, scenario.robot.grip_force)])
     simulator.Initialize()
-    return _Sim(station, simulator, commands), [o.name for o in objects]
+    return Sim(station, simulator, commands)
 
 
-def perceive(sim: _Sim, setup: TrialSetup, rng: np.random.Generator) -> tuple[Segment | None, list[GraspCandidate], str]:
+def perceive(sim: Sim, setup: TrialSetup, rng: np.random.Generator) -> tuple[Segment | None, list[GraspCandidate], str]:
     """Render the wrist camera, segment the table top, sample grasps on the target segment."""
     scenario = setup.scenario
     camera = scenario.cameras["wrist"]
@@ -162,14 +170,14 @@ def plan_grasp(setup: TrialSetup, candidate: GraspCandidate) -> tuple[GraspPlan 
     return GraspPlan(candidate, transfer, approach, lift), ""
 
 
-def _move(sim: _Sim, setup: TrialSetup, waypoints: list[np.ndarray], speed: float, settle: float = 0.2) -> None:
+def _move(sim: Sim, setup: TrialSetup, waypoints: list[np.ndarray], speed: float, settle: float = 0.2) -> None:
     start = sim.context.get_time()
     trajectory = timed_path(setup.planning, waypoints, setup.scenario.robot.velocity_scale * speed, start)
     sim.commands.set_arm_trajectory(sim.context, trajectory)
     sim.simulator.AdvanceTo(trajectory.end_time() + settle)
 
 
-def execute(sim: _Sim, setup: TrialSetup, plan: GraspPlan, target_name: str) -> tuple[bool, str, dict]:
+def execute(sim: Sim, setup: TrialSetup, plan: GraspPlan, target_name: str) -> tuple[bool, str, dict]:
     """Approach, close, lift and hold; success when the object rose and is still between the fingers."""
     robot, trials = setup.scenario.robot, setup.scenario.trials
     X_WO_start = sim.body_pose(target_name)
@@ -206,9 +214,10 @@ def run_pick_trial(setup: TrialSetup, index: int, meshcat: Meshcat | None = None
     wall_start = time.perf_counter()
     rng = np.random.default_rng([scenario.random_seed, index])
     record = TrialRecord(scenario=Path(scenario.source_path).name, seed=scenario.random_seed, trial=index)
-    sim, names = _build_sim(setup, rng, meshcat)
-    target_name = names[0]
-    target_obj = next(o for o in sim.station.scene_objects if o.name == target_name)
+    objects, poses = draw_scene(setup, rng)
+    sim = build_sim(setup, objects, poses, meshcat)
+    target_obj = objects[0]
+    target_name = target_obj.name
     record.object_class = target_obj.class_name
     record.object_instance = target_name
     sim.advance(scenario.trials.settle_seconds)
@@ -242,7 +251,7 @@ def run_pick_trial(setup: TrialSetup, index: int, meshcat: Meshcat | None = None
     return _finish(record, sim, wall_start)
 
 
-def _finish(record: TrialRecord, sim: _Sim, wall_start: float) -> TrialRecord:
+def _finish(record: TrialRecord, sim: Sim, wall_start: float) -> TrialRecord:
     record.wall_seconds = round(time.perf_counter() - wall_start, 3)
     record.sim_seconds = round(sim.context.get_time(), 3)
     return record
