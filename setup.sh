@@ -2,9 +2,14 @@
 # One-command setup: system library for open3d, a virtual environment in .venv, fg_drake with its dev tools.
 set -euo pipefail
 cd "$(dirname "$0")"
-if ! ldconfig -p 2>/dev/null | grep -q libusb-1.0.so.0; then
-  echo "installing the system library libusb-1.0-0 (needed by open3d)"
-  if [ "$(id -u)" = 0 ]; then apt-get update -qq && apt-get install -y -qq libusb-1.0-0; else sudo apt-get update -qq && sudo apt-get install -y -qq libusb-1.0-0; fi
+# System packages: libusb-1.0-0 (open3d needs it), chromium (the meshcat page test opens it headless).
+missing=()
+ldconfig -p 2>/dev/null | grep -q libusb-1.0.so.0 || missing+=(libusb-1.0-0)
+command -v chromium >/dev/null 2>&1 || missing+=(chromium)
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "installing system packages: ${missing[*]}"
+  sudo=""; [ "$(id -u)" = 0 ] || sudo=sudo
+  $sudo apt-get update -qq && $sudo apt-get install -y -qq "${missing[@]}"
 fi
 python3.11 -m venv .venv 2>/dev/null || python3 -m venv .venv
 . .venv/bin/activate

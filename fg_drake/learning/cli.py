@@ -1,4 +1,5 @@
-"""`fg-drake train` and `fg-drake evaluate`: one method on one setting and fold, or every run at once."""
+"""`fg-drake dataset build`, `fg-drake train` and `fg-drake evaluate`: build SimTaskGrasp, train one method on one
+setting and fold, evaluate every run at once."""
 
 from __future__ import annotations
 
@@ -26,7 +27,47 @@ def _add_text_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--device", default="cpu", help="torch device of the model (cpu, cuda, cuda:1 ...)")
 
 
+def _register_dataset(subparsers: argparse._SubParsersAction) -> None:
+    from fg_drake.learning.dataset_build import BuildConfig
+
+    defaults = BuildConfig()
+    dataset = subparsers.add_parser("dataset", help="SimTaskGrasp dataset tools")
+    commands = dataset.add_subparsers(dest="dataset_command", required=True)
+    build = commands.add_parser("build", help="render, sample and label catalog instances into a dataset")
+    build.add_argument("--out", type=Path, required=True, help="dataset folder (created; a rerun resumes)")
+    build.add_argument("--classes", nargs="+", default=None, help="catalog classes (default: all)")
+    build.add_argument("--instances", type=int, default=None, help="instances per class (default: the catalog's)")
+    build.add_argument("--views", type=int, default=defaults.views, help="rendered views per instance")
+    build.add_argument("--render-size", type=int, nargs=2, default=(defaults.width, defaults.height),
+                       metavar=("WIDTH", "HEIGHT"), help="pixels of each rendered view")
+    build.add_argument("--crop", type=int, default=defaults.crop, help="side of the stored RGB crops (pixels)")
+    build.add_argument("--fused-points", type=int, default=defaults.max_fused_points)
+    build.add_argument("--partial-points", type=int, default=defaults.max_partial_points, help="per view")
+    build.add_argument("--workers", type=int, default=2, help="parallel Ray workers (0: build in this process)")
+    build.add_argument("--ray-address", default=None, help="HOST:PORT of a running Ray cluster to use instead")
+    build.add_argument("--seed", type=int, default=defaults.seed, help="noise, sampler and split seed")
+    build.set_defaults(func=_build_dataset)
+
+
+def _build_dataset(args: argparse.Namespace) -> int:
+    from fg_drake.learning.dataset_build import BuildConfig, build_dataset, catalog_jobs
+
+    config = BuildConfig(views=args.views, width=args.render_size[0], height=args.render_size[1], crop=args.crop,
+                         max_fused_points=args.fused_points, max_partial_points=args.partial_points,
+                         seed=args.seed)
+    jobs = catalog_jobs(args.classes, args.instances)
+    report = build_dataset(args.out, jobs, config, args.workers, args.ray_address)
+    times = list(report.built.values())
+    per = f", {sum(times) / len(times):.2f} s per instance (worker time)" if times else ""
+    print(f"{args.out}: {len(report.built)} built{per}, {len(report.skipped)} already valid, "
+          f"{len(report.corrupt)} corrupt rebuilt; {report.wall_seconds:.1f} s wall")
+    if report.splits_note:
+        print(f"splits.json not written: {report.splits_note}")
+    return 0
+
+
 def register(subparsers: argparse._SubParsersAction) -> None:
+    _register_dataset(subparsers)
     train = subparsers.add_parser("train", help="train the evaluator or a baseline on one setting and fold")
     train.add_argument("--method", choices=LEARNED, default="foundationgrasp")
     train.add_argument("--setting", choices=SETTINGS, required=True)

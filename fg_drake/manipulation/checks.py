@@ -28,13 +28,13 @@ from pydrake.systems.framework import Context, EventStatus
 from scipy.spatial import cKDTree
 
 from fg_drake.manipulation.config import TASKS
-from fg_drake.manipulation.scenes import TaskScene
+from fg_drake.manipulation.scenes import PLATE_RADIUS, TaskScene
 
 SAMPLE_PERIOD = 0.02  # s
 WORKING_CONTACT_DISTANCE = 0.008  # m: a contact this close to the working part's surface is the working part's
 MAX_CONTACT_JUMP = 0.03  # m between samples: a larger jump is a new contact, not a slide
 SCOOP_RISE, SCOOP_NEAR = 0.02, 0.04
-SQUEEZE_MAX_ANGLE_DEG, SQUEEZE_MAX_HEIGHT, PLATE_RADIUS = 30.0, 0.25, 0.11
+SQUEEZE_MAX_ANGLE_DEG, SQUEEZE_MAX_HEIGHT = 30.0, 0.25
 HANDOVER_MAX_DISTANCE = 0.25
 
 

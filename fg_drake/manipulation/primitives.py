@@ -16,7 +16,7 @@ from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.common.eigen_geometry import AngleAxis
 
 from fg_drake.manipulation.config import TASKS
-from fg_drake.manipulation.scenes import NAIL_TOP, RECEIVER_MARKER, TaskScene
+from fg_drake.manipulation.scenes import NAIL_TOP, PLATE_THICKNESS, RECEIVER_MARKER, TaskScene
 
 _Z = np.array([0.0, 0.0, 1.0])
 APPROACH_CLEARANCE = 0.08  # m above the effect point before descending
@@ -178,7 +178,7 @@ def plan_primitive(scene: TaskScene, X_WO: RigidTransform, X_OG: RigidTransform,
         face_O = _extreme(scene, use.work, n_O)
         if task == "dish_washing":
             R = rotation_taking(R_WO @ n_O, -_Z) @ R_WO
-            top = X_WR.translation() + [0, 0, 0.012 - PRESS_DEPTH]
+            top = X_WR.translation() + [0, 0, PLATE_THICKNESS - PRESS_DEPTH]
             s = np.array([0.0, 1.0, 0.0])
             motion.move_to("above plate", _posed(R, face_O, top - 0.06 * s + [0, 0, 0.04]))
             motion.line("touch", _posed(R, face_O, top - 0.06 * s).translation(), steps=2, speed=0.2)

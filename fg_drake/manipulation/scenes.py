@@ -30,6 +30,8 @@ from fg_drake.station.scene_objects import SceneObject
 FRICTION = 0.8
 BEAN_MASS = 0.0015  # kg, a dry bean
 WALL_SEGMENTS = 16
+WALL = 0.006  # m, container wall thickness
+PLATE_RADIUS, PLATE_THICKNESS = 0.11, 0.012
 NAIL_TRAVEL = 0.025  # m the nail can be driven
 NAIL_FRICTION = 15.0  # N: the nail slides only under a larger push
 NAIL_DAMPING = 2000.0  # N s/m beyond the friction (creep under the nail's own weight: 0.02 mm/s)
@@ -62,6 +64,13 @@ class TaskScene:
     beans: list[SceneObject]
     bean_poses: list[RigidTransform]
     marker_R: np.ndarray | None = None  # receiver's hand proxy centre in R
+    receptacle_size: np.ndarray | None = None  # bounding box (x, y, z) of the receptacle's collision geometry in R
+
+    def receptacle_box(self) -> tuple[RigidTransform, np.ndarray] | None:
+        """The receptacle as a box obstacle (X_WB at the box centre, size) for the planner."""
+        if self.receptacle is None:
+            return None
+        return self.X_WR @ RigidTransform([0.0, 0.0, self.receptacle_size[2] / 2]), self.receptacle_size
 
     def scene_objects(self) -> list[SceneObject]:
         """Tool first (the grasp target), then the receptacle, then the beans."""
@@ -123,7 +132,7 @@ def _friction_joint(name: str, kind: str, parent: str, child: str, axis_pose: st
 
 def container_sdf(name: str, container: Container, mass: float, rgba: str) -> str:
     """A disc floor and a ring of wall boxes: an open container whose inside is really empty."""
-    wall = 0.006
+    wall = WALL
     r, depth, floor = container.inner_radius, container.depth, container.floor
     height = floor + depth
     parts = [_shape("floor", (0, 0, floor / 2, 0, 0, 0), _cylinder(r + wall, floor), rgba)]
@@ -277,7 +286,7 @@ def build_task_scene(config: ManipulationConfig, rng: np.random.Generator, cache
     tool, tool_obj = _tool(config, rng, cache_dir)
     tool_xy = np.asarray(config.tool_xy) + jitter()
     X_WO = RigidTransform(RollPitchYaw(0, 0, rng.uniform(-0.2, 0.2)), [*tool_xy, table_z + 0.001])
-    receptacle, X_WR, container, marker = None, None, None, None
+    receptacle, X_WR, container, marker, size = None, None, None, None, None
     if spec.receptacle:
         xy = np.asarray(config.receptacle_xy) + jitter()
         X_WR = RigidTransform([*xy, table_z + 0.001])
@@ -285,13 +294,18 @@ def build_task_scene(config: ManipulationConfig, rng: np.random.Generator, cache
         if kind in _CONTAINERS:
             container, mass, rgba = _CONTAINERS[kind]
             sdf = container_sdf("receptacle", container, mass, rgba)
+            diameter = 2 * (container.inner_radius + WALL)
+            size = np.array([diameter, diameter, container.floor + container.depth])
         elif kind == "plate":
-            sdf = plate_sdf("receptacle", 0.11, 0.012, 0.6)
+            sdf = plate_sdf("receptacle", PLATE_RADIUS, PLATE_THICKNESS, 0.6)
+            size = np.array([2 * PLATE_RADIUS, 2 * PLATE_RADIUS, PLATE_THICKNESS])
         elif kind == "nail block":
             sdf = nail_block_sdf("receptacle")
+            size = np.array([0.10, 0.10, NAIL_TOP])
         else:
             marker = RECEIVER_MARKER
             sdf = receiver_sdf("receptacle", marker)
+            size = np.array([0.16, 0.16, marker[2] - 0.03])
         receptacle = SceneObject("receptacle", "receptacle", sdf_text=sdf, class_name=kind)
     beans: list[SceneObject] = []
     bean_poses: list[RigidTransform] = []
@@ -304,7 +318,7 @@ def build_task_scene(config: ManipulationConfig, rng: np.random.Generator, cache
         bean_poses = _bean_poses(center + [0, 0, floor], inner, config.bean_radius, config.num_beans)
         beans = [SceneObject(f"bean_{k:02d}", f"bean_{k:02d}", sdf_text=bean_sdf(f"bean_{k:02d}", config.bean_radius))
                  for k in range(config.num_beans)]
-    return TaskScene(config, tool, tool_obj, X_WO, receptacle, X_WR, container, beans, bean_poses, marker)
+    return TaskScene(config, tool, tool_obj, X_WO, receptacle, X_WR, container, beans, bean_poses, marker, size)
 
 
 def _cavity_center(obj: AnnotatedObject) -> np.ndarray:

@@ -95,7 +95,7 @@ def _sheet(args: argparse.Namespace) -> int:
         ax.set_title(name, fontsize=8)
     figure.tight_layout()
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    figure.savefig(args.out, dpi=110)
+    figure.savefig(args.out, dpi=90)
     print(f"{args.out}: {len(classes)} classes")
     return 0
 
@@ -149,7 +149,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     sheet.add_argument("--out", default="docs/contact_sheet.png")
     sheet.add_argument("--instance", type=int, default=0)
     sheet.add_argument("--columns", type=int, default=8)
-    sheet.add_argument("--pixels", type=int, default=200, help="side of each rendered view")
+    sheet.add_argument("--pixels", type=int, default=160, help="side of each rendered view")
     sheet.set_defaults(func=_sheet)
 
     view = commands.add_parser("view", help="show an instance in meshcat (localhost), parts coloured")

@@ -16,6 +16,7 @@ from pydrake.multibody.parsing import ModelDirectives, ProcessModelDirectives
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import ConstantVectorSource
 from pydrake.systems.sensors import CameraConfig
 from pydrake.visualization import ApplyVisualizationConfig
 
@@ -136,6 +137,13 @@ def build_station(
     builder.ExportOutput(plant.get_state_output_port(gripper), "gripper.state")
     builder.ExportOutput(driver.GetOutputPort("measured_width"), "gripper.measured_width")
     builder.ExportOutput(driver.GetOutputPort("measured_force"), "gripper.measured_force")
+
+    # Objects with PD-controlled joints (a nail in its block, a bottle cap) hold desired state zero: with zero
+    # stiffness their damping and effort limit act as joint friction.
+    for name, instance in objects.items():
+        if plant.num_actuated_dofs(instance):
+            zero = builder.AddNamedSystem(f"{name}_joint_rest", ConstantVectorSource(np.zeros(2 * plant.num_actuated_dofs(instance))))
+            builder.Connect(zero.get_output_port(), plant.get_desired_state_input_port(instance))
 
     for name, config in scenario.cameras.items():
         sensor = add_camera(builder, plant, scene_graph, config)

@@ -15,12 +15,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--seed", type=int, help="random seed (overrides random_seed)")
     parser.add_argument("--out", type=Path, help="output folder (overrides trials.output_dir)")
     parser.add_argument("--meshcat", action="store_true", help="show the run live in meshcat (localhost)")
+    parser.add_argument("--workers", type=int, default=1, help="run trials on a local Ray instance with N workers")
+    parser.add_argument("--ray-address", help="run trials on an existing Ray cluster at HOST:PORT")
     parser.set_defaults(func=_run)
 
 
 def _run(args: argparse.Namespace) -> int:
     from fg_drake.scenario import load_scenario
+    from fg_drake.trials.distributed import check_workers
     from fg_drake.trials.runner import run_trials, start_meshcat
+
+    check_workers(args.workers, args.ray_address)
 
     overrides = {}
     if args.trials is not None:
@@ -35,5 +40,5 @@ def _run(args: argparse.Namespace) -> int:
     if args.meshcat:
         meshcat = start_meshcat()
         print(f"meshcat: {meshcat.web_url()}")
-    run_trials(scenario, out_dir, meshcat)
+    run_trials(scenario, out_dir, meshcat, workers=args.workers, ray_address=args.ray_address, overrides=overrides)
     return 0

@@ -31,6 +31,7 @@ from fg_drake.station.cameras import camera_pose, image_array, intrinsics
 from fg_drake.station.scene_objects import SceneObject, draw_poses, scene_object
 from fg_drake.systems.command_source import CommandSource, GripperStep
 from fg_drake.trials.records import TrialRecord
+from fg_drake.viz.trial_view import show_chosen, show_perception
 
 APPROACH_SPEED_SCALE = 0.25  # fraction of the velocity scale for the last 10 cm into the grasp
 MIN_HELD_WIDTH = 0.002  # m: a closed gap below this means the fingers met nothing
@@ -104,6 +105,8 @@ def build_sim(
     builder.Connect(commands.GetOutputPort("gripper_force"), station.diagram.GetInputPort("gripper.command_force"))
     diagram = builder.Build()
     simulator = Simulator(diagram)
+    if meshcat is not None:
+        simulator.set_target_realtime_rate(1.0)  # a person is watching
     context = simulator.get_mutable_context()
     plant_context = station.plant.GetMyMutableContextFromRoot(context)
     station.plant.SetPositions(plant_context, station.arm, setup.q_observe)
@@ -225,6 +228,9 @@ def run_pick_trial(setup: TrialSetup, index: int, meshcat: Meshcat | None = None
     t0 = time.perf_counter()
     segment, candidates, reason = perceive(sim, setup, rng)
     record.details["candidates"] = len(candidates)
+    if meshcat is not None:
+        best = f"  best {candidates[0].score:.2f}" if candidates else ""
+        show_perception(meshcat, segment, candidates, f"{target_obj.class_name}{best}")
     if not record.record("perception", bool(candidates), reason, time.perf_counter() - t0):
         return _finish(record, sim, wall_start)
 
@@ -238,6 +244,8 @@ def run_pick_trial(setup: TrialSetup, index: int, meshcat: Meshcat | None = None
     record.details["planning_attempts"] = len(reasons) + int(plan is not None)
     if not record.record("planning", plan is not None, "; ".join(dict.fromkeys(reasons)), time.perf_counter() - t0):
         return _finish(record, sim, wall_start)
+    if meshcat is not None:
+        show_chosen(meshcat, plan.candidate)
     record.chosen_grasp = {
         "X_WG": np.round(plan.candidate.X_WG, 5).tolist(),
         "width": round(float(plan.candidate.width), 5),

@@ -5,11 +5,15 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from collections.abc import Callable, Iterator
+
 from pydrake.geometry import Meshcat, MeshcatParams
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
+from fg_drake.errors import FgDrakeError
 from fg_drake.scenario import Scenario
+from fg_drake.trials.distributed import check_workers, run_on_ray
 from fg_drake.trials.pick import TrialSetup, run_pick_trial
 from fg_drake.trials.records import TrialRecord, append_record, read_records
 from fg_drake.trials.tally import print_tally, tally
@@ -32,11 +36,30 @@ def _resume(path: Path) -> list[TrialRecord]:
     return records
 
 
+def trial_function(scenario: Scenario) -> Callable[..., TrialRecord]:
+    """The kind of trial a scenario asks for."""
+    return run_pick_trial
+
+
 def run_trials(
-    scenario: Scenario, out_dir: Path, meshcat: Meshcat | None = None, console: Console | None = None
+    scenario: Scenario,
+    out_dir: Path,
+    meshcat: Meshcat | None = None,
+    console: Console | None = None,
+    workers: int = 1,
+    ray_address: str | None = None,
+    overrides: dict | None = None,
 ) -> dict:
-    """Run trials 0..count-1 that are not yet in ``out_dir``/trials.jsonl; return the summary."""
+    """Run trials 0..count-1 that are not yet in ``out_dir``/trials.jsonl; return the summary.
+
+    With ``workers`` > 1 or a ``ray_address`` the trials run on Ray; ``overrides`` are the ones the scenario was
+    loaded with, so that every worker loads the same scenario.
+    """
     console = console or Console()
+    check_workers(workers, ray_address)
+    distributed = workers > 1 or ray_address is not None
+    if distributed and meshcat is not None:
+        raise FgDrakeError("--meshcat shows one local simulation; it cannot be combined with --workers or --ray-address")
     out_dir.mkdir(parents=True, exist_ok=True)
     records_path = out_dir / RECORDS_FILE
     records = _resume(records_path)
@@ -44,14 +67,15 @@ def run_trials(
     todo = [i for i in range(scenario.trials.count) if i not in done]
     if done:
         console.print(f"resuming: {len(done)} trials already in {records_path}, {len(todo)} to run")
-    setup = TrialSetup.create(scenario, out_dir / "cache")
+    cache_dir = out_dir / "cache"
+    if distributed:
+        stream = run_on_ray(scenario.source_path, overrides or {}, cache_dir, todo, workers, ray_address)
+    else:
+        stream = _run_serial(scenario, cache_dir, todo, meshcat)
     columns = (TextColumn("[bold]trials"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(), TextColumn("{task.description}"))
     with Progress(*columns, console=console, transient=False) as progress:
         task = progress.add_task("", total=len(todo))
-        for index in todo:
-            if meshcat is not None:
-                meshcat.Delete()
-            record = run_pick_trial(setup, index, meshcat)
+        for record in stream:
             append_record(records_path, record)
             records.append(record)
             wins = sum(r.success for r in records)
@@ -62,3 +86,12 @@ def run_trials(
     print_tally(summary["settings"], f"{Path(scenario.source_path).name} (seed {scenario.random_seed})", console)
     console.print(f"records: {records_path}\nsummary: {out_dir / SUMMARY_FILE}")
     return summary
+
+
+def _run_serial(scenario: Scenario, cache_dir: Path, todo: list[int], meshcat: Meshcat | None) -> Iterator[TrialRecord]:
+    setup = TrialSetup.create(scenario, cache_dir)
+    run = trial_function(scenario)
+    for index in todo:
+        if meshcat is not None:
+            meshcat.Delete()
+        yield run(setup, index, meshcat)

@@ -1,0 +1,376 @@
+"""The SimTaskGrasp builder: render, fuse, sample and label every catalog instance into the on-disk format.
+
+Per instance (object frame O, metres, the object in its canonical resting pose on a table plane z_O = 0):
+1. ``views`` RGB-D views from :func:`fg_drake.objects.render.render_views`; each depth image gets the D435
+   stereo noise (:func:`fg_drake.perception.cloud.add_depth_noise`) and is back-projected into O. A view's
+   cloud is its single-view ``partial`` cloud; its normals (local PCA) face that view's camera, so the union
+   of the views is a fused cloud with outward normals, voxel-averaged (TaskGrasp's fused representation).
+2. The antipodal sampler runs on the fused cloud with the table at z = 0; 25 grasps are a farthest-point
+   subset of its candidates. Flat objects (forks, books) leave too few table grasps: the rest is topped up
+   from a second pass with no table (the object as held clear of it), labelled without the table too.
+3. Each grasp is closed once on the true meshes (:class:`fg_drake.grasping.ground_truth.GraspLabeler`) and
+   labelled for every task; an incompatible class-task pair has only negatives.
+4. RGB views are stored as square crops around the object's silhouette, resized to ``crop`` pixels.
+
+Instances are independent, so the build runs as Ray tasks (or serially with ``workers=0``). Shards are
+written atomically and the build configuration is kept in ``build.json``: a rerun skips every instance whose
+shard reads back valid, reports and rebuilds corrupt ones, and refuses to mix in a different configuration.
+"""
+
+from __future__ import annotations
+
+import json
+import socket
+import time
+from collections.abc import Callable, Iterable
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from fg_drake.errors import FgDrakeError
+from fg_drake.learning.dataset_format import (
+    SHARD_DIR,
+    SPLITS_FILE,
+    InstanceRecord,
+    InstanceShard,
+    read_index,
+    read_shard,
+    write_index,
+    write_shard,
+)
+from fg_drake.vocabulary import TASKS, slug
+
+BUILD_FILE = "build.json"
+TABLE_Z = 0.0  # the table plane in O: the object rests on it in its canonical pose
+
+
+@dataclass(frozen=True)
+class BuildConfig:
+    """What every shard of one dataset is built with (recorded in build.json; a resume must match it)."""
+
+    views: int = 24  # rendered views: RGB crops and single-view clouds share the cameras
+    width: int = 160  # render size of every view (pixels)
+    height: int = 120
+    crop: int = 128  # side of the stored square RGB crops (pixels)
+    voxel: float = 0.003  # m, voxel of the fused cloud
+    max_fused_points: int = 4096
+    max_partial_points: int = 1024  # per view
+    grasps: int = 25
+    seed: int = 0  # noise, sampler and subsampling draws (the catalog's own seed stays 0)
+
+    def __post_init__(self) -> None:
+        for name in ("views", "width", "height", "crop", "max_fused_points", "max_partial_points", "grasps"):
+            if getattr(self, name) < 1:
+                raise FgDrakeError(f"dataset build: '{name}' must be >= 1, got {getattr(self, name)}")
+        if self.voxel <= 0:
+            raise FgDrakeError(f"dataset build: 'voxel' must be > 0 m, got {self.voxel}")
+
+
+@dataclass(frozen=True)
+class Job:
+    """One instance to build: catalog class and instance number."""
+
+    class_name: str
+    instance: int
+
+    @property
+    def record(self) -> InstanceRecord:
+        instance_id = f"{slug(self.class_name)}_{self.instance:03d}"  # the catalog's id scheme
+        return InstanceRecord(self.class_name, instance_id, f"{SHARD_DIR}/{instance_id}.npz")
+
+
+@dataclass
+class BuildReport:
+    """What a build did: seconds per newly built instance, skipped (valid already) and rebuilt ones."""
+
+    root: Path
+    built: dict[str, float] = field(default_factory=dict)
+    skipped: list[str] = field(default_factory=list)
+    corrupt: dict[str, str] = field(default_factory=dict)  # instance id -> why its old shard was refused
+    wall_seconds: float = 0.0
+    splits_note: str | None = None  # why splits.json was not written (too few units), else None
+
+
+# --------------------------------------------------------------------------------------------- one instance
+
+
+def _rng(config: BuildConfig, job: Job, stream: int) -> np.random.Generator:
+    from zlib import crc32
+
+    return np.random.default_rng([config.seed, crc32(job.class_name.encode()), job.instance, stream])
+
+
+def _square_crop(rgb: np.ndarray, mask: np.ndarray, K: np.ndarray, size: int) -> tuple[np.ndarray, np.ndarray]:
+    """A square window around the silhouette (10 % margin, kept inside the image), resized to ``size``;
+    returns the crop and its camera matrix."""
+    from PIL import Image
+
+    height, width = mask.shape
+    rows, cols = np.nonzero(mask)
+    if len(rows) == 0:
+        rows, cols = np.array([0, height - 1]), np.array([0, width - 1])
+    side = int(min(max(np.ptp(rows), np.ptp(cols)) * 1.1 + 2, height, width))
+    top = int(np.clip((rows.min() + rows.max() - side) // 2, 0, height - side))
+    left = int(np.clip((cols.min() + cols.max() - side) // 2, 0, width - side))
+    window = Image.fromarray(rgb[top : top + side, left : left + side])
+    crop = np.asarray(window.resize((size, size), Image.Resampling.BILINEAR), dtype=np.uint8)
+    s = size / side  # pixel centres: u' = (u - left + 0.5) s - 0.5
+    K_crop = np.array(K, dtype=float)
+    K_crop[0, 0] *= s
+    K_crop[1, 1] *= s
+    K_crop[0, 2] = (K[0, 2] - left + 0.5) * s - 0.5
+    K_crop[1, 2] = (K[1, 2] - top + 0.5) * s - 0.5
+    return crop, K_crop
+
+
+def _subset(points: np.ndarray, count: int, rng: np.random.Generator) -> np.ndarray:
+    return points if len(points) <= count else points[np.sort(rng.choice(len(points), count, replace=False))]
+
+
+def _fused(points: list[np.ndarray], normals: list[np.ndarray], voxel: float) -> tuple[np.ndarray, np.ndarray]:
+    """Voxel-averaged union of the views' points and (camera-facing, hence outward) normals."""
+    import open3d as o3d
+
+    cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.concatenate(points)))
+    cloud.normals = o3d.utility.Vector3dVector(np.concatenate(normals))
+    coarse = cloud.voxel_down_sample(voxel)
+    fused_normals = np.asarray(coarse.normals)
+    keep = np.linalg.norm(fused_normals, axis=1) > 1e-6
+    return np.asarray(coarse.points)[keep], fused_normals[keep] / np.linalg.norm(fused_normals[keep], axis=1)[:, None]
+
+
+def _pose_key(X: np.ndarray) -> bytes:
+    return np.round(X[:3], 6).tobytes()
+
+
+def _grasps(points: np.ndarray, normals: np.ndarray, count: int, rng: np.random.Generator) -> list[tuple]:
+    """(candidate, table_z or None) for ``count`` grasps: FPS over the table pass, topped up without table."""
+    from fg_drake.grasping.sampler import AntipodalSampler, SamplerConfig, farthest_subset
+
+    sampler = AntipodalSampler(SamplerConfig(num_grasps=count))
+    scale = sampler.config.fps_approach_scale
+    on_table = farthest_subset(sampler.sample_all(points, normals, points, TABLE_Z, rng), count, scale)
+    chosen = [(candidate, TABLE_Z) for candidate in on_table]
+    if len(chosen) < count:
+        below = TABLE_Z - 1.0  # a plane a metre down: no table in reach of the hand
+        taken = {_pose_key(candidate.X_WG) for candidate in on_table}  # table grasps stay valid without it
+        lifted = [c for c in sampler.sample_all(points, normals, points, below, rng) if _pose_key(c.X_WG) not in taken]
+        chosen += [(candidate, None) for candidate in farthest_subset(lifted, count - len(chosen), scale)]
+    return chosen
+
+
+def build_instance(job: Job, config: BuildConfig, tasks: tuple[str, ...] = TASKS) -> InstanceShard:
+    """Everything stored for one instance (see the module docstring); deterministic in (job, config)."""
+    from fg_drake.grasping.ground_truth import labeler_for
+    from fg_drake.objects.annotations import default_table
+    from fg_drake.objects.catalog import generate
+    from fg_drake.objects.render import render_views
+    from fg_drake.perception.cloud import Intrinsics, add_depth_noise, depth_to_cloud
+    from fg_drake.perception.segmentation import estimate_normals
+
+    obj = generate(job.class_name, job.instance)
+    noise, draws = _rng(config, job, 0), _rng(config, job, 1)
+    partial, normals, crops, crop_K, poses = [], [], [], [], []
+    for view in render_views(obj, config.views, config.width, config.height):
+        K = view.K
+        intrinsics = Intrinsics(K[0, 0], K[1, 1], K[0, 2], K[1, 2], config.width, config.height)
+        cloud = depth_to_cloud(add_depth_noise(view.depth, K[0, 0], noise), intrinsics, view.X_OC)
+        partial.append(cloud.points)
+        normals.append(estimate_normals(cloud.points, view.X_OC[:3, 3]) if len(cloud) else np.zeros((0, 3)))
+        crop, K_crop = _square_crop(view.rgb, view.part_ids >= 0, K, config.crop)
+        crops.append(crop)
+        crop_K.append(K_crop)
+        poses.append(view.X_OC)
+    fused, fused_normals = _fused(partial, normals, config.voxel)
+    if len(fused) == 0:
+        raise FgDrakeError(f"{job.record.instance_id}: no view of the object returned depth")
+    chosen = _grasps(fused, fused_normals, config.grasps, draws)
+    labeler = labeler_for(obj)
+    labels = np.zeros((len(chosen), len(tasks)), dtype=np.int8)
+    for g, (candidate, table_z) in enumerate(chosen):
+        contact = labeler.contact(candidate.X_WG, candidate.width, table_z)
+        labels[g] = [labeler.label(contact, task).positive for task in tasks]
+    table = default_table()
+    compatible = np.array(
+        [obj.class_name in table.rules and table.task_rule(obj.class_name, task) is not None for task in tasks]
+    )
+    views = [_subset(points, config.max_partial_points, draws) for points in partial]
+    offsets = np.concatenate([[0], np.cumsum([len(v) for v in views])]).astype(np.int64)
+    return InstanceShard(
+        class_name=obj.class_name,
+        instance_id=obj.instance_id,
+        tasks=tuple(tasks),
+        fused_cloud=_subset(fused, config.max_fused_points, draws).astype(np.float32),
+        partial_points=np.concatenate(views).astype(np.float32).reshape(-1, 3),
+        partial_offsets=offsets,
+        rgb=np.stack(crops),
+        intrinsics=np.stack(crop_K),
+        X_OC=np.stack(poses),
+        X_OG=np.array([c.X_WG for c, _ in chosen], dtype=np.float64).reshape(-1, 4, 4),
+        widths=np.array([c.width for c, _ in chosen], dtype=np.float32),
+        sampler_scores=np.array([c.score for c, _ in chosen], dtype=np.float32),
+        labels=labels,
+        compatible=compatible,
+    )
+
+
+def build_and_write(root: Path, job: Job, config: BuildConfig) -> tuple[InstanceRecord, float]:
+    """Build one shard and write it; returns its index record and the seconds it took."""
+    start = time.perf_counter()
+    record = write_shard(root, build_instance(job, config))
+    return record, time.perf_counter() - start
+
+
+# ------------------------------------------------------------------------------------------------ the build
+
+
+def catalog_jobs(classes: Iterable[str] | None = None, instances: int | None = None) -> list[Job]:
+    """Jobs for ``instances`` instances (default: the catalog's) of each class (default: all classes)."""
+    from fg_drake.objects.catalog import class_info, instances_per_class, list_classes
+
+    names = list_classes() if classes is None else list(classes)
+    for name in names:
+        class_info(name)  # an unknown class is an FgDrakeError naming it before anything is built
+    count = instances_per_class() if instances is None else instances
+    if count < 1:
+        raise FgDrakeError(f"dataset build: instances per class must be >= 1, got {count}")
+    return [Job(name, i) for name in names for i in range(count)]
+
+
+def _check_config(root: Path, config: BuildConfig) -> None:
+    """Record the configuration, or refuse one that differs from the folder's earlier build."""
+    path = root / BUILD_FILE
+    wanted = asdict(config)
+    if path.is_file():
+        try:
+            recorded = json.loads(path.read_text())["config"]
+        except (json.JSONDecodeError, KeyError, TypeError) as error:
+            raise FgDrakeError(f"{path} is not a build record ({error}); remove it to start over") from error
+        if recorded != wanted:
+            changed = sorted(k for k in wanted if recorded.get(k) != wanted[k])
+            raise FgDrakeError(f"{root} was built with other settings ({', '.join(changed)} differ, see {path}); "
+                               "build into a new folder or pass the recorded settings")
+    root.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps({"config": wanted}, indent=1))
+
+
+def pending_jobs(root: Path, jobs: list[Job], report: BuildReport) -> list[Job]:
+    """The jobs whose shard is missing or does not read back valid (those are recorded as corrupt)."""
+    todo = []
+    for job in jobs:
+        record = job.record
+        if not (root / record.shard).is_file():
+            todo.append(job)
+            continue
+        try:
+            read_shard(root, record, TASKS)
+            report.skipped.append(record.instance_id)
+        except FgDrakeError as error:
+            report.corrupt[record.instance_id] = str(error)
+            todo.append(job)
+    return todo
+
+
+def check_ray_address(address: str, timeout: float = 3.0) -> None:
+    """Refuse an unreachable Ray head quickly (a TCP connect) instead of letting ray.init hang."""
+    host_port = address.split("://", 1)[-1]
+    host, _, port = host_port.rpartition(":")
+    if not host or not port.isdigit():
+        raise FgDrakeError(f"--ray-address '{address}' must be HOST:PORT (optionally ray://HOST:PORT)")
+    try:
+        with socket.create_connection((host, int(port)), timeout=timeout):
+            pass
+    except OSError as error:
+        raise FgDrakeError(f"Ray head at {address} is not reachable within {timeout:.0f} s: {error}") from error
+
+
+def _run_serial(root: Path, jobs: list[Job], config: BuildConfig, done: Callable[[str, float], None]) -> None:
+    for job in jobs:
+        done(*_finished(build_and_write(root, job, config)))
+
+
+def _finished(result: tuple[InstanceRecord, float]) -> tuple[str, float]:
+    record, seconds = result
+    return record.instance_id, seconds
+
+
+def _run_ray(root: Path, jobs: list[Job], config: BuildConfig, workers: int, address: str | None,
+             done: Callable[[str, float], None]) -> None:
+    import ray
+
+    started_here = not ray.is_initialized()
+    if started_here:
+        if address is None:
+            ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False)
+        else:
+            ray.init(address=address, log_to_driver=False)
+    try:
+        remote = ray.remote(num_cpus=1, max_retries=0)(build_and_write)
+        root_ref = str(root.resolve())
+        waiting = [remote.remote(Path(root_ref), job, config) for job in jobs]
+        while waiting:
+            finished, waiting = ray.wait(waiting, num_returns=1)
+            try:
+                done(*_finished(ray.get(finished[0])))
+            except ray.exceptions.RayTaskError as error:
+                cause = error.as_instanceof_cause()
+                raise cause if isinstance(cause, FgDrakeError) else FgDrakeError(str(error)) from error
+    finally:
+        if started_here:
+            ray.shutdown()
+
+
+def finish_dataset(root: Path, jobs: list[Job], seed: int) -> str | None:
+    """Write index.json and splits.json for ``jobs``; returns why splits were not written, if they were not."""
+    from fg_drake.learning.splits import make_splits, save_splits
+
+    write_index(root, TASKS, [job.record for job in jobs])
+    try:
+        save_splits(root, make_splits(read_index(root), seed=seed), seed=seed)
+    except FgDrakeError as error:  # a few-class test build cannot hold four class folds
+        (root / SPLITS_FILE).unlink(missing_ok=True)
+        return str(error)
+    return None
+
+
+def build_dataset(root: Path, jobs: list[Job], config: BuildConfig, workers: int = 0,
+                  ray_address: str | None = None, progress: bool = True) -> BuildReport:
+    """Build every job's shard under ``root`` (skipping valid ones), then the index and the splits.
+
+    ``workers`` 0 builds in this process; otherwise Ray runs that many at once (or the cluster at
+    ``ray_address``, whose head must answer a TCP connect within seconds).
+    """
+    from tqdm import tqdm
+
+    if not jobs:
+        raise FgDrakeError("dataset build: nothing to build (no classes selected)")
+    if workers < 0:
+        raise FgDrakeError(f"dataset build: --workers must be >= 0, got {workers}")
+    if ray_address is not None:
+        check_ray_address(ray_address)  # before anything is written
+    root = Path(root)
+    _check_config(root, config)
+    start = time.perf_counter()
+    report = BuildReport(root)
+    todo = pending_jobs(root, jobs, report)
+    bar = tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc="SimTaskGrasp", unit="instance",
+               disable=not progress)
+    for instance_id, why in report.corrupt.items():
+        bar.write(f"rebuilding {instance_id}: {why}")
+
+    def done(instance_id: str, seconds: float) -> None:
+        report.built[instance_id] = seconds
+        bar.set_postfix_str(f"{instance_id} {seconds:.1f} s")
+        bar.update()
+
+    try:
+        if workers == 0 and ray_address is None:
+            _run_serial(root, todo, config, done)
+        else:
+            _run_ray(root, todo, config, max(workers, 1), ray_address, done)
+    finally:
+        bar.close()
+    report.splits_note = finish_dataset(root, jobs, config.seed)
+    report.wall_seconds = time.perf_counter() - start
+    return report

@@ -1,0 +1,251 @@
+"""One task-oriented manipulation trial with the robot in physics: perceive the tool, grasp it the task's way,
+lift it, then run the task's primitive and its success check.
+
+Stages recorded: "perception" (grasp candidates on the tool's segment), "planning" (a task-compatible candidate
+chosen and planned), "action" (the grasp closed, lifted and held: the paper's grasping success) and
+"manipulation" (the primitive executed by the arm, then the task's physical check: the paper's manipulation
+success). The tool's pose in the hand and the receptacle's pose are read from the simulation's ground truth
+(the paper assumes both known); the primitive's hand poses become arm motions through IK on a planning model
+that knows the receptacle as a box.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+from pydrake.geometry import Meshcat
+from pydrake.math import RigidTransform
+
+from fg_drake.grasping.candidates import GraspCandidate
+from fg_drake.grasping.ground_truth import label_grasp, labeler_for
+from fg_drake.manipulation.checks import Probe, make_check, monitor_with
+from fg_drake.manipulation.config import OWN_TOOLS, TASKS
+from fg_drake.manipulation.primitives import Segment, plan_primitive
+from fg_drake.manipulation.scenes import TaskScene, build_task_scene
+from fg_drake.objects.model import AnnotatedObject
+from fg_drake.perception.cloud import Intrinsics, crop, depth_to_cloud
+from fg_drake.perception.segmentation import Segment as CloudSegment, segment_objects
+from fg_drake.planning.ik import solve_grasp_frame_ik
+from fg_drake.planning.motion import plan_transfer
+from fg_drake.planning.planning_model import PlanningModel, build_planning_model
+from fg_drake.station.cameras import camera_pose, image_array, intrinsics
+from fg_drake.systems.command_source import GripperStep
+from fg_drake.trials.pick import Sim, TrialSetup, _finish, _move, build_sim, execute, plan_grasp
+from fg_drake.trials.records import TrialRecord
+
+SETTLE_AFTER = 0.5  # s simulated after the primitive before the check decides (beans come to rest)
+MAX_SEGMENT_DISTANCE = 0.10  # m: a segment centroid farther than this from the tool's placement is not the tool
+
+
+def perceive_tool(
+    sim: Sim, setup: TrialSetup, rng: np.random.Generator, p_W_tool: np.ndarray
+) -> tuple[CloudSegment | None, list[GraspCandidate], str]:
+    """Wrist-camera cloud, table-top segments, and grasp candidates on the segment nearest the tool's placement.
+
+    The nearest segment, not the largest: a pot or a plate beside the tool is often bigger.
+    """
+    scenario = setup.scenario
+    camera = scenario.cameras["wrist"]
+    sensor = sim.station.diagram.GetSubsystemByName(f"rgbd_sensor_{camera.name}")
+    X_WC = camera_pose(sensor, sensor.GetMyContextFromRoot(sim.context), camera)
+    depth = image_array(sim.output("wrist.depth"))
+    cloud = depth_to_cloud(depth, Intrinsics.from_camera_info(intrinsics(camera)), X_WC)
+    cloud = crop(cloud, scenario.workspace.min, scenario.workspace.max)
+    if len(cloud) < 100:
+        return None, [], "the camera sees almost nothing inside the workspace"
+    _, segments = segment_objects(cloud, X_WC.translation(), seed=int(rng.integers(1 << 31)))
+    if not segments:
+        return None, [], "no object segment above the table"
+    distances = [float(np.linalg.norm(s.centroid[:2] - p_W_tool[:2])) for s in segments]
+    target = segments[int(np.argmin(distances))]
+    if min(distances) > MAX_SEGMENT_DISTANCE:
+        return None, [], f"no segment within {100 * MAX_SEGMENT_DISTANCE:.0f} cm of the tool's placement"
+    candidates = setup.sampler.sample(target.points, target.normals, cloud.points, scenario.workspace.table_z, rng)
+    if not candidates:
+        return target, [], "the sampler found no collision-free antipodal grasp on the tool"
+    return target, candidates, ""
+
+
+def task_grasp_label(obj: AnnotatedObject, X_OG: np.ndarray, width: float, task: str,
+                     table_z_in_O: float | None = None) -> tuple[bool, frozenset[str], str]:
+    """Ground truth: is the grasp stable and on the parts the task holds? (positive, touched parts, reason).
+
+    Catalog tools follow the annotation table's rule for the task's TaskGrasp verb; the two tools fg_drake builds
+    itself (no table entry) follow the task table's parts to hold.
+    """
+    spec = TASKS[task]
+    if obj.class_name not in OWN_TOOLS:
+        label = label_grasp(obj, X_OG, width, spec.verb, table_z_in_O)
+        return label.positive, label.touched_parts, label.reason
+    contact = labeler_for(obj).contact(X_OG, width, table_z_in_O)
+    hold = set(spec.tools[obj.class_name].hold)
+    if not contact.stable:
+        return False, contact.touched_parts, contact.reason
+    outside = contact.touched_parts - hold
+    if outside:
+        return False, contact.touched_parts, f"touches {', '.join(sorted(outside))}, not a part to hold for {task}"
+    return True, contact.touched_parts, f"stable grasp on {', '.join(sorted(contact.touched_parts))}"
+
+
+def choose_grasp(candidates: list[GraspCandidate], obj: AnnotatedObject, X_WO: RigidTransform, task: str,
+                 table_z: float = 0.0) -> int | None:
+    """Index of the task-oriented grasp among ``candidates``, or None when none fits the task.
+
+    Today: the best-scored candidate whose ground-truth label is positive for the task (an oracle); the
+    FoundationGrasp evaluator replaces this choice.
+    """
+    X_OW = X_WO.inverse()
+    table_z_in_O = float(X_OW.multiply([*X_WO.translation()[:2], table_z])[2])
+    for k in sorted(range(len(candidates)), key=lambda i: -candidates[i].score):
+        X_OG = X_OW.GetAsMatrix4() @ candidates[k].X_WG
+        if task_grasp_label(obj, X_OG, candidates[k].width, task, table_z_in_O)[0]:
+            return k
+    return None
+
+
+def trial_planning_model(setup: TrialSetup, scene: TaskScene) -> PlanningModel:
+    """The planner's model with the receptacle as a box obstacle (the setup's model when there is none)."""
+    box = scene.receptacle_box()
+    return setup.planning if box is None else build_planning_model(setup.scenario, [box])
+
+
+def plan_segments(
+    model: PlanningModel, setup: TrialSetup, segments: list[Segment], q_start: np.ndarray, finger_gap: float
+) -> tuple[list[list[np.ndarray]] | None, str]:
+    """Joint waypoints for each segment, solved in order from ``q_start``; (None, why) when one cannot be planned.
+
+    Hand poses keep their exact orientation (no half-turn flip: the tool hangs in the hand); a free-space segment
+    ends clear of the table and receptacle and gets a collision-free transfer; the others follow their poses.
+    """
+    config = setup.scenario.planning
+    tolerances = {
+        "position_tolerance": config.position_tolerance,
+        "orientation_tolerance": np.deg2rad(config.orientation_tolerance_deg),
+    }
+    q, plans = q_start, []
+    for segment in segments:
+        if segment.free:
+            q_goal = solve_grasp_frame_ik(model, segment.X_WG[-1], q, min_distance=config.min_distance,
+                                          finger_gap=finger_gap, allow_flip=False, **tolerances)
+            if q_goal is None:
+                return None, f"no collision-free IK solution for '{segment.name}'"
+            path = plan_transfer(model, q, q_goal, config.min_distance)
+            if path is None:
+                return None, f"no collision-free path to '{segment.name}'"
+            plans.append(path)
+            q = q_goal
+            continue
+        waypoints = [q]
+        for X_WG in segment.X_WG:
+            q_next = solve_grasp_frame_ik(model, X_WG, waypoints[-1], min_distance=None, finger_gap=finger_gap,
+                                          allow_flip=False, **tolerances)
+            if q_next is None:
+                return None, f"no IK solution along '{segment.name}'"
+            waypoints.append(q_next)
+        plans.append(waypoints)
+        q = waypoints[-1]
+    return plans, ""
+
+
+def run_segments(sim: Sim, setup: TrialSetup, segments: list[Segment], plans: list[list[np.ndarray]]) -> None:
+    """Play the planned segments on the arm, switching the grip force where a segment asks."""
+    for segment, waypoints in zip(segments, plans):
+        if segment.grip_force is not None:
+            sim.commands.set_gripper_steps(sim.context, [GripperStep(sim.context.get_time(), 0.0, segment.grip_force)])
+        _move(sim, setup, waypoints, segment.speed, settle=0.05)
+        if segment.hold_seconds:
+            sim.advance(segment.hold_seconds)
+
+
+def _grasp_frame_pose(sim: Sim) -> RigidTransform:
+    plant = sim.station.plant
+    frame = plant.GetFrameByName("grasp_frame", sim.station.gripper)
+    return frame.CalcPoseInWorld(plant.GetMyContextFromRoot(sim.context))
+
+
+def _probe(sim: Sim, scene: TaskScene) -> Probe:
+    diagram = sim.station.diagram
+    force_port = diagram.GetOutputPort("gripper.measured_force")
+    return Probe(sim.station.plant, scene, sim.station.objects,
+                 lambda context: float(force_port.Eval(diagram.GetMyContextFromRoot(context))[0]))
+
+
+def run_manipulation_trial(setup: TrialSetup, index: int, meshcat: Meshcat | None = None) -> TrialRecord:
+    """Trial ``index``: task manipulation[index % len], everything drawn from the seed (random_seed, index)."""
+    scenario = setup.scenario
+    wall_start = time.perf_counter()
+    config = scenario.manipulation[index % len(scenario.manipulation)]
+    spec = TASKS[config.task]
+    rng = np.random.default_rng([scenario.random_seed, index])
+    record = TrialRecord(scenario=Path(scenario.source_path).name, seed=scenario.random_seed, trial=index,
+                         setting=config.task, task=spec.verb)
+    scene = build_task_scene(config, rng, setup.cache_dir / "objects", scenario.workspace.table_z)
+    record.object_class = scene.tool.class_name
+    record.object_instance = scene.tool_object.instance_id
+    sim = build_sim(setup, scene.scene_objects(), scene.poses(), meshcat)
+    sim.advance(scenario.trials.settle_seconds)
+
+    t0 = time.perf_counter()
+    _, candidates, reason = perceive_tool(sim, setup, rng, scene.X_WO.translation())
+    record.details["candidates"] = len(candidates)
+    if not record.record("perception", bool(candidates), reason, time.perf_counter() - t0):
+        return _finish(record, sim, wall_start)
+
+    t0 = time.perf_counter()
+    X_WO = sim.body_pose("tool")
+    remaining, plan, reasons = list(candidates), None, []
+    while remaining and len(reasons) < scenario.planning.max_grasp_attempts:
+        k = choose_grasp(remaining, scene.tool_object, X_WO, config.task, scenario.workspace.table_z)
+        if k is None:
+            reasons.append(f"no task-compatible grasp for {spec.verb} among the candidates")
+            break
+        plan, reason = plan_grasp(setup, remaining.pop(k))
+        if plan is not None:
+            break
+        reasons.append(reason)
+    record.details["planning_attempts"] = len(reasons) + int(plan is not None)
+    if not record.record("planning", plan is not None, "; ".join(dict.fromkeys(reasons)), time.perf_counter() - t0):
+        return _finish(record, sim, wall_start)
+    record.chosen_grasp = {
+        "X_WG": np.round(plan.candidate.X_WG, 5).tolist(),
+        "width": round(float(plan.candidate.width), 5),
+        "score": round(float(plan.candidate.score), 4),
+    }
+
+    t0 = time.perf_counter()
+    ok, reason, details = execute(sim, setup, plan, "tool")
+    record.details.update({k: round(float(v), 5) for k, v in details.items()})
+    if not record.record("action", ok, reason, time.perf_counter() - t0):
+        return _finish(record, sim, wall_start)
+
+    t0 = time.perf_counter()
+    ok, reason, details = manipulate(sim, setup, scene, plan.candidate.width)
+    record.details.update(details)
+    record.record("manipulation", ok, reason, time.perf_counter() - t0)
+    return _finish(record, sim, wall_start)
+
+
+def manipulate(sim: Sim, setup: TrialSetup, scene: TaskScene, grasp_width: float) -> tuple[bool, str, dict]:
+    """Plan the task's primitive from the tool's pose in the hand, run it on the arm, and apply the task's check."""
+    X_WO = sim.body_pose("tool")
+    X_OG = X_WO.inverse() @ _grasp_frame_pose(sim)
+    _, held_parts, _ = task_grasp_label(scene.tool_object, X_OG.GetAsMatrix4(), grasp_width, scene.config.task)
+    X_WR = sim.body_pose("receptacle") if scene.receptacle else None
+    segments = plan_primitive(scene, X_WO, X_OG, X_WR, setup.scenario.robot.grip_force)
+    model = trial_planning_model(setup, scene)
+    q_start = np.asarray(sim.output("arm.state"))[:7]
+    finger_gap = float(sim.output("gripper.measured_width")[0])
+    plans, reason = plan_segments(model, setup, segments, q_start, finger_gap)
+    details: dict = {"held_parts": sorted(held_parts)}
+    if plans is None:
+        return False, f"primitive not planned: {reason}", details
+    check = make_check(_probe(sim, scene), frozenset(held_parts))
+    monitor_with(sim.simulator, check)
+    run_segments(sim, setup, segments, plans)
+    sim.advance(SETTLE_AFTER)
+    sim.simulator.clear_monitor()
+    result = check.result(sim.context)
+    details.update({k: round(float(v), 5) if isinstance(v, float) else v for k, v in result.details.items()})
+    return result.passed, result.reason, details

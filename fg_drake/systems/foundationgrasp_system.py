@@ -1,0 +1,243 @@
+"""FoundationGraspSystem: wrist RGB-D + an instruction in, task-oriented grasps ranked by score out.
+
+One evaluation runs, in order and timed per stage: knowledge (parse the instruction into class and task),
+segmentation (table plane + clustering, or the label image in oracle mode), grounding (which segment is the
+named object; :mod:`fg_drake.perception.grounding`), sampling (the task-agnostic antipodal sampler on that
+segment, collision-checked against the whole view) and evaluation (the FoundationGrasp / GraspGPT scorer, or
+TAG's own sampler score). Every score below the reject threshold is the paper's commonsense rejection.
+
+All of that lives in one Drake cache entry that depends on the input ports, so the three outputs (ranked
+grasps, best X_WG, reject flag) share one computation, and it reruns only when an input changes.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform
+from pydrake.systems.framework import LeafSystem, ValueProducer
+from pydrake.systems.sensors import CameraConfig, ImageDepth32F, ImageLabel16I, ImageRgba8U
+
+from fg_drake.errors import FgDrakeError
+from fg_drake.grasping.candidates import GraspCandidate, stack_poses
+from fg_drake.grasping.sampler import AntipodalSampler
+from fg_drake.knowledge.templates import parse_instruction
+from fg_drake.perception.cloud import Intrinsics, crop, depth_to_cloud
+from fg_drake.perception.grounding import (
+    Grounding,
+    ImageTextModel,
+    ground_by_clip,
+    ground_by_geometry,
+    ground_by_labels,
+)
+from fg_drake.perception.segmentation import Segment, oracle_segments, segment_objects
+from fg_drake.scenario import WorkspaceConfig
+from fg_drake.station.cameras import image_array, intrinsics
+from fg_drake.trials.tog_config import TogConfig
+from fg_drake.vocabulary import CLASSES, TASKS
+
+STAGES = ("knowledge", "segmentation", "grounding", "sampling", "evaluation")
+MIN_CLOUD_POINTS = 100
+
+
+class GraspScorer(Protocol):
+    """fg_drake.learning.scoring.TaskGraspScorer: task scores in [0, 1] of grasps X_OG on a cloud in O."""
+
+    def score(self, points_O: np.ndarray, rgb: np.ndarray, X_OG: np.ndarray, class_name: str, task: str,
+              instruction: str) -> np.ndarray: ...
+
+
+@dataclass
+class SceneTruth:
+    """What the renderer knows: render label -> object name, object name -> class (oracle modes only)."""
+
+    label_to_object: dict[int, str]
+    object_classes: dict[str, str]
+
+    def object_label_image(self, label_image: np.ndarray) -> np.ndarray:
+        """The label image with every part label of object k replaced by k (others by -1)."""
+        names = list(self.object_classes)
+        lookup = {label: names.index(name) for label, name in self.label_to_object.items()}
+        image = np.asarray(label_image).astype(np.int64)
+        out = np.full(image.shape, -1, dtype=np.int64)
+        for label, index in lookup.items():
+            out[image == label] = index
+        return out
+
+
+@dataclass
+class RankedGrasps:
+    """The system's main output. ``candidates`` are sorted by ``scores`` (best first); when there are none,
+    or when ``reject`` is set, ``reason`` says why."""
+
+    candidates: list[GraspCandidate] = field(default_factory=list)
+    scores: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    reject: bool = False
+    reason: str = ""
+    class_name: str = ""
+    task: str = ""
+    segments: list[Segment] = field(default_factory=list)
+    grounding: Grounding | None = None
+    timings: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def target(self) -> Segment | None:
+        """The grounded segment."""
+        if self.grounding is None or self.grounding.index is None:
+            return None
+        return self.segments[self.grounding.index]
+
+
+def square_crop(image: np.ndarray, segment: Segment, size: int, margin: float = 0.15) -> np.ndarray:
+    """A square [size, size, 3] colour crop centred on the segment's pixels (nearest-neighbour resampling)."""
+    rows, cols = segment.pixels[:, 0], segment.pixels[:, 1]
+    centre = np.array([rows.min() + rows.max(), cols.min() + cols.max()]) / 2
+    half = max(rows.max() - rows.min(), cols.max() - cols.min(), 8) * (0.5 + margin)
+    steps = centre[:, None] + np.linspace(-half, half, size)[None, :]
+    r = np.clip(np.round(steps[0]).astype(int), 0, image.shape[0] - 1)
+    c = np.clip(np.round(steps[1]).astype(int), 0, image.shape[1] - 1)
+    return np.ascontiguousarray(np.asarray(image)[r][:, c, :3])
+
+
+class FoundationGraspSystem(LeafSystem):
+    """Inputs: ``color``, ``depth``, ``label`` (oracle modes), ``camera_pose`` (X_WB of the camera body, the
+    station's ``<camera>.pose``), ``instruction`` (str). Outputs: ``ranked_grasps`` (RankedGrasps), ``X_WG``
+    (the best grasp; identity when there is none) and ``reject`` (bool).
+
+    ``scorer`` is None for TAG (the sampler's score ranks the grasps and nothing is rejected).
+    """
+
+    def __init__(self, camera: CameraConfig, workspace: WorkspaceConfig, sampler: AntipodalSampler,
+                 scorer: GraspScorer | None, config: TogConfig, truth: SceneTruth | None = None,
+                 clip: ImageTextModel | None = None, seed: int = 0) -> None:
+        super().__init__()
+        if "oracle" in (config.segmentation, config.grounding) and truth is None:
+            raise FgDrakeError("oracle segmentation or grounding needs the scene's label truth")
+        if config.grounding == "clip" and clip is None:
+            raise FgDrakeError("grounding 'clip' needs a CLIP model (tog.clip_path)")
+        self._camera, self._workspace, self._sampler, self._scorer = camera, workspace, sampler, scorer
+        self._config, self._truth, self._clip, self._seed = config, truth, clip, seed
+        self._intrinsics = Intrinsics.from_camera_info(intrinsics(camera))
+        self._X_BC = camera.MakeCameras()[1].core().sensor_pose_in_camera_body()
+        self._known_classes = tuple(dict.fromkeys([*CLASSES, *_catalog_classes()]))
+        w, h = camera.width, camera.height
+        self.DeclareAbstractInputPort("color", AbstractValue.Make(ImageRgba8U(w, h)))
+        self.DeclareAbstractInputPort("depth", AbstractValue.Make(ImageDepth32F(w, h)))
+        self.DeclareAbstractInputPort("label", AbstractValue.Make(ImageLabel16I(w, h)))
+        self.DeclareAbstractInputPort("camera_pose", AbstractValue.Make(RigidTransform()))
+        self.DeclareAbstractInputPort("instruction", AbstractValue.Make(""))
+        self._result = self.DeclareCacheEntry(
+            description="ranked grasps",
+            value_producer=ValueProducer(allocate=AbstractValue.Make(RankedGrasps()).Clone, calc=self._calc),
+            prerequisites_of_calc={self.all_input_ports_ticket()},
+        )
+        after = {self._result.ticket()}
+        self.DeclareAbstractOutputPort("ranked_grasps", lambda: AbstractValue.Make(RankedGrasps()),
+                                       lambda c, out: out.set_value(self._result.Eval(c)), after)
+        self.DeclareAbstractOutputPort("X_WG", lambda: AbstractValue.Make(RigidTransform()), self._calc_best, after)
+        self.DeclareAbstractOutputPort("reject", lambda: AbstractValue.Make(False),
+                                       lambda c, out: out.set_value(bool(self._result.Eval(c).reject)), after)
+
+    def _calc_best(self, context, output) -> None:
+        result = self._result.Eval(context)
+        output.set_value(RigidTransform(result.candidates[0].X_WG) if result.candidates else RigidTransform())
+
+    def _calc(self, context, value) -> None:
+        value.set_value(self.rank(context))
+
+    def rank(self, context) -> RankedGrasps:
+        """The whole pipeline for the context's inputs (what the cache entry holds)."""
+        result, clock = RankedGrasps(), time.perf_counter()
+
+        def lap(stage: str) -> None:
+            nonlocal clock
+            now = time.perf_counter()
+            result.timings[stage] = round(now - clock, 4)
+            clock = now
+
+        instruction = self.GetInputPort("instruction").Eval(context)
+        parsed = parse_instruction(instruction, self._known_classes, TASKS)
+        result.class_name = parsed.obj or parsed.obj_text or ""
+        result.task = parsed.task or parsed.task_text or ""
+        lap("knowledge")
+        if not result.class_name or not result.task:
+            result.reason = f"instruction not understood: {parsed.reason}"
+            return result
+
+        X_WC = self.GetInputPort("camera_pose").Eval(context) @ self._X_BC
+        depth = image_array(self.GetInputPort("depth").Eval(context))
+        cloud = crop(depth_to_cloud(depth, self._intrinsics, X_WC), self._workspace.min, self._workspace.max)
+        if len(cloud) < MIN_CLOUD_POINTS:
+            result.reason = "the camera sees almost nothing inside the workspace"
+            return result
+        rng = np.random.default_rng([self._seed, int(round(context.get_time() * 1000))])
+        label_image = None
+        if self._config.segmentation == "oracle" or self._config.grounding == "oracle":
+            label_image = image_array(self.GetInputPort("label").Eval(context))
+        if self._config.segmentation == "oracle":
+            objects = self._truth.object_label_image(label_image)
+            found = oracle_segments(cloud, objects, X_WC.translation(), labels=range(len(self._truth.object_classes)))
+            result.segments = sorted(found.values(), key=lambda s: -len(s.points))
+        else:
+            _, result.segments = segment_objects(cloud, X_WC.translation(), seed=int(rng.integers(1 << 31)))
+        lap("segmentation")
+        if not result.segments:
+            result.reason = "no object segment above the table"
+            return result
+
+        rgb = image_array(self.GetInputPort("color").Eval(context))
+        result.grounding = self._ground(result.segments, rgb, label_image, result.class_name)
+        lap("grounding")
+        target = result.target
+        if target is None:
+            result.reason = result.grounding.reason
+            return result
+
+        candidates = self._sampler.sample(target.points, target.normals, cloud.points, self._workspace.table_z, rng)
+        lap("sampling")
+        if not candidates:
+            result.reason = "the sampler found no collision-free antipodal grasp on the target"
+            return result
+
+        if self._scorer is None:
+            scores = np.array([c.score for c in candidates])
+        else:
+            p_WO = target.centroid  # O: the segment's centroid with the axes of W (the evaluator centres anyway)
+            X_OG = stack_poses(candidates)
+            X_OG[:, :3, 3] -= p_WO
+            scores = self._scorer.score(target.points - p_WO, square_crop(rgb, target, self._config.crop_pixels),
+                                        X_OG, result.class_name, result.task, instruction)
+        order = np.argsort(-np.asarray(scores), kind="stable")
+        result.candidates = [candidates[i] for i in order]
+        result.scores = np.asarray(scores, dtype=float)[order]
+        lap("evaluation")
+        if self._scorer is not None and result.scores[0] < self._config.reject_threshold:
+            result.reject = True
+            result.reason = (f"rejected: every score is below {self._config.reject_threshold} "
+                             f"(best {result.scores[0]:.2f})")
+        return result
+
+    def _ground(self, segments: list[Segment], rgb: np.ndarray, label_image: np.ndarray | None,
+                class_name: str) -> Grounding:
+        method = self._config.grounding
+        if method == "oracle":
+            truth = self._truth
+            return ground_by_labels(segments, label_image, truth.label_to_object, truth.object_classes, class_name)
+        if method == "clip":
+            return ground_by_clip(segments, rgb, class_name, self._clip)
+        try:
+            return ground_by_geometry(segments, class_name, self._workspace.table_z,
+                                      self._config.max_grounding_distance)
+        except FgDrakeError:
+            reason = f"'{class_name}' has no catalog geometry to ground by (use grounding clip or oracle)"
+            return Grounding(None, np.zeros(len(segments)), "geometry", reason)
+
+
+def _catalog_classes() -> list[str]:
+    from fg_drake.objects.catalog import list_classes
+
+    return list_classes()

@@ -1,0 +1,119 @@
+"""What a task-oriented grasping (TOG) trial draws and how it perceives: the scenario's ``tog:`` section.
+
+:class:`TogConfig` holds plain typed fields so that pydrake's yaml loads it (no ``from __future__ import
+annotations`` here: pydrake reads the field types at run time). Class and task pools either come from the list
+in the file or from the checkpoint's own record of what it was trained on (``known`` in its meta): "held_out"
+is what training never saw, "seen" what it did. :func:`check_tog_config` turns a wrong value into one
+FgDrakeError at load time.
+"""
+
+import dataclasses as dc
+from pathlib import Path
+
+from fg_drake.errors import FgDrakeError
+
+METHODS = ("foundationgrasp", "graspgpt", "tag")
+POOL_SOURCES = ("list", "held_out", "seen")
+SEGMENTATIONS = ("geometric", "oracle")
+GROUNDINGS = ("geometry", "clip", "oracle")
+CLUTTER_LEVELS = ("light", "medium", "heavy")
+CHECKPOINT_DIR = "checkpoints"  # under models/: where a bare checkpoint file name is looked up
+
+
+@dc.dataclass
+class TogConfig:
+    """The scenario's ``tog:`` section. Lengths in m; ``instance_ids`` and ``distractors`` are [low, high]."""
+
+    setting: str = "held_out_class"  # the tally row (records' ``setting``; the method is appended)
+    method: str = "foundationgrasp"  # foundationgrasp | graspgpt (a checkpoint of that method) | tag
+    checkpoint: str = "foundationgrasp_fast_class_fold0.pt"  # a file in models/checkpoints, or a path
+    classes_from: str = "held_out"  # list | held_out | seen (classes of the checkpoint's training)
+    classes: list[str] = dc.field(default_factory=list)  # target classes when classes_from is "list"
+    tasks_from: str = "seen"  # list | held_out | seen
+    tasks: list[str] = dc.field(default_factory=list)
+    instance_ids: list[int] = dc.field(default_factory=lambda: [0, 7])  # target catalog ids, inclusive;
+    # the dataset uses ids 0-7, so [8, 15] gives instances no training ever saw
+    reject_fraction: float = 0.0  # share of trials that pair the object with a task it is not used for
+    reject_threshold: float = 0.3  # every score below it: the commonsense rejection
+    segmentation: str = "geometric"  # geometric (table plane + clustering) | oracle (label image)
+    grounding: str = "geometry"  # geometry (catalog shape prototypes) | clip | oracle (label image)
+    clip_path: str = ""  # local CLIP weights (folder or open_clip file) for grounding: clip
+    clip_model: str = ""  # open_clip model name, e.g. ViT-B-32
+    max_grounding_distance: float = 2.0  # geometry grounding: no segment closer than this is "not seen"
+    distractors: list[int] = dc.field(default_factory=lambda: [0, 0])  # how many, inclusive range
+    distractor_classes: list[str] = dc.field(default_factory=list)  # empty: catalog classes outside the pool
+    clutter: str = "light"  # light: apart | medium: touching, light occlusion | heavy: piled, occluded
+    area_x: list[float] = dc.field(default_factory=lambda: [0.42, 0.64])  # placement box on the table, W
+    area_y: list[float] = dc.field(default_factory=lambda: [-0.16, 0.16])
+    second_view: bool = False  # look again from ``second_eye`` when the first view finds no target grasp
+    second_eye: list[float] = dc.field(default_factory=lambda: [0.32, 0.22, 0.52])
+    crop_pixels: int = 96  # side of the square colour crop the evaluator sees
+    text_cache: str = ""  # encoded knowledge on disk; empty: the run's cache folder
+
+
+def _pool_check(where: str, source: str, names: list[str], key: str) -> None:
+    if source not in POOL_SOURCES:
+        raise FgDrakeError(f"{where}.{key}_from: '{source}' is not one of {', '.join(POOL_SOURCES)}")
+    if source == "list" and not names:
+        raise FgDrakeError(f"{where}.{key}: {key}_from is 'list' but the list is empty")
+
+
+def _range_check(where: str, key: str, values: list, low: float, high: float) -> None:
+    if len(values) != 2 or not low <= values[0] <= values[1] <= high:
+        raise FgDrakeError(f"{where}.{key}: needs [low, high] with {low} <= low <= high <= {high}, got {values}")
+
+
+def check_tog_config(config: TogConfig, where: str = "tog") -> None:
+    """Load-time checks the types cannot express (names, ranges, choices); the pools are resolved later."""
+    from fg_drake.objects.catalog import class_info
+    from fg_drake.vocabulary import TASKS
+
+    for key, value, choices in (
+        ("method", config.method, METHODS),
+        ("segmentation", config.segmentation, SEGMENTATIONS),
+        ("grounding", config.grounding, GROUNDINGS),
+        ("clutter", config.clutter, CLUTTER_LEVELS),
+    ):
+        if value not in choices:
+            raise FgDrakeError(f"{where}.{key}: '{value}' is not one of {', '.join(choices)}")
+    _pool_check(where, config.classes_from, config.classes, "classes")
+    _pool_check(where, config.tasks_from, config.tasks, "tasks")
+    for key in ("classes", "distractor_classes"):
+        for name in getattr(config, key):
+            try:
+                class_info(name)
+            except FgDrakeError as error:
+                raise FgDrakeError(f"{where}.{key}: {error}") from None
+    for task in config.tasks:
+        if task not in TASKS:
+            raise FgDrakeError(f"{where}.tasks: '{task}' is not one of the {len(TASKS)} TaskGrasp tasks")
+    _range_check(where, "instance_ids", config.instance_ids, 0, 10_000)
+    _range_check(where, "distractors", config.distractors, 0, 9)
+    if not 0.0 <= config.reject_fraction <= 1.0:
+        raise FgDrakeError(f"{where}.reject_fraction: must be in [0, 1], got {config.reject_fraction}")
+    if not 0.0 < config.reject_threshold < 1.0:
+        raise FgDrakeError(f"{where}.reject_threshold: must be in (0, 1), got {config.reject_threshold}")
+    if config.grounding == "clip" and not config.clip_path:
+        raise FgDrakeError(f"{where}.clip_path: grounding 'clip' needs local CLIP weights (nothing is downloaded)")
+    if config.method == "tag" and config.reject_fraction > 0:
+        raise FgDrakeError(f"{where}.reject_fraction: TAG is task-agnostic and cannot reject; use 0")
+    for key in ("area_x", "area_y"):
+        values = getattr(config, key)
+        if len(values) != 2 or values[0] >= values[1]:
+            raise FgDrakeError(f"{where}.{key}: needs [low, high] with low < high, got {values}")
+    if len(config.second_eye) != 3:
+        raise FgDrakeError(f"{where}.second_eye: needs 3 numbers (x, y, z), got {config.second_eye}")
+    if config.crop_pixels < 16:
+        raise FgDrakeError(f"{where}.crop_pixels: must be at least 16, got {config.crop_pixels}")
+
+
+def checkpoint_path(config: TogConfig) -> Path:
+    """The checkpoint file: a bare name is looked up in models/checkpoints, a path is taken as it is."""
+    from fg_drake.paths import models_dir
+
+    path = Path(config.checkpoint).expanduser()
+    if len(path.parts) == 1:
+        path = models_dir() / CHECKPOINT_DIR / path
+    if not path.is_file():
+        raise FgDrakeError(f"tog.checkpoint: no checkpoint file {path}")
+    return path

@@ -1,0 +1,137 @@
+"""The SimTaskGrasp builder on a few small instances, built serially: the format reads back, labels follow the
+annotation table, a rerun skips finished instances, a corrupt shard is reported and rebuilt, bad settings and
+an unreachable Ray head are refused."""
+
+import time
+
+import numpy as np
+import pytest
+
+from fg_drake.cli import main
+from fg_drake.errors import FgDrakeError
+from fg_drake.grasping import gripper
+from fg_drake.grasping.ground_truth import labeler_for
+from fg_drake.learning.dataset_build import (
+    BuildConfig,
+    build_dataset,
+    catalog_jobs,
+    check_ray_address,
+)
+from fg_drake.learning.dataset_format import read_index, read_shard
+from fg_drake.objects.annotations import compatible_tasks
+from fg_drake.objects.catalog import generate
+from fg_drake.vocabulary import TASKS
+
+CONFIG = BuildConfig(views=4, width=96, height=72, crop=32, max_fused_points=1500, max_partial_points=300)
+CLASSES = ("mug", "knife")
+INSTANCES = 2
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory):
+    root = tmp_path_factory.mktemp("simtaskgrasp")
+    report = build_dataset(root, catalog_jobs(CLASSES, INSTANCES), CONFIG, workers=0, progress=False)
+    return root, report
+
+
+def shards(root):
+    index = read_index(root)
+    return index, [read_shard(root, record, index.tasks) for record in index.instances]
+
+
+def test_format_reads_back(built):
+    root, report = built
+    index, loaded = shards(root)
+    assert index.tasks == TASKS and index.classes == tuple(sorted(CLASSES))
+    assert sorted(report.built) == sorted(r.instance_id for r in index.instances) and len(report.built) == 4
+    assert report.splits_note is not None and "class" in report.splits_note  # 2 classes hold no 4 folds
+    for shard in loaded:
+        assert shard.rgb.shape == (CONFIG.views, CONFIG.crop, CONFIG.crop, 3) and shard.num_views == CONFIG.views
+        assert 0 < len(shard.fused_cloud) <= CONFIG.max_fused_points
+        assert all(0 < len(shard.partial_cloud(v)) <= CONFIG.max_partial_points for v in range(CONFIG.views))
+        assert 0 < len(shard.X_OG) <= CONFIG.grasps
+        R = shard.X_OG[:, :3, :3]
+        assert np.allclose(R @ R.transpose(0, 2, 1), np.eye(3), atol=1e-6)
+        assert ((shard.widths > 0) & (shard.widths <= gripper.MAX_OPENING + 1e-6)).all()
+        assert ((shard.sampler_scores >= 0) & (shard.sampler_scores <= 1)).all()
+        lower, upper = shard.fused_cloud.min(axis=0), shard.fused_cloud.max(axis=0)
+        centres = shard.X_OG[:, :3, 3]
+        assert ((centres > lower - 0.03) & (centres < upper + 0.03)).all()  # grasps sit on the object
+        # Each view's cloud faces its camera: the points lie in front of it (+z_C).
+        p_C = (shard.partial_cloud(0) - shard.X_OC[0, :3, 3]) @ shard.X_OC[0, :3, :3]
+        assert (p_C[:, 2] > 0).all()
+
+
+def test_labels_follow_the_annotation_table(built):
+    root, _ = built
+    _, loaded = shards(root)
+    for shard in loaded:
+        expected = np.array([task in compatible_tasks(shard.class_name) for task in TASKS])
+        assert (shard.compatible == expected).all()
+        assert (shard.labels[:, ~shard.compatible] == 0).all()  # incompatible tasks: only negatives
+        assert np.isin(shard.labels, (0, 1)).all()
+    knife_positive = sum(int(s.labels[:, TASKS.index("cut")].sum()) for s in loaded if s.class_name == "knife")
+    assert knife_positive > 0
+
+    mug = next(s for s in loaded if s.instance_id == "mug_000")
+    column = {task: mug.labels[:, TASKS.index(task)].astype(bool) for task in ("drink", "pick up", "hang")}
+    assert column["drink"].any(), "mug_000 should have a handle grasp"
+    assert not (column["drink"] & column["hang"]).any()  # drink holds the handle, hang leaves it free
+    assert (column["pick up"] | ~column["drink"]).all()
+    labeler = labeler_for(generate("mug", 0))
+    for g in np.flatnonzero(column["drink"]):
+        contact = labeler.contact(mug.X_OG[g], float(mug.widths[g]))  # the table only removes grasps
+        assert contact.stable and contact.touched_parts == {"handle"}
+
+
+def test_rerun_skips_finished_and_rebuilds_a_corrupt_shard(built):
+    root, _ = built
+    index, before = shards(root)
+    mtimes = {r.instance_id: (root / r.shard).stat().st_mtime_ns for r in index.instances}
+    report = build_dataset(root, catalog_jobs(CLASSES, INSTANCES), CONFIG, workers=0, progress=False)
+    assert report.built == {} and sorted(report.skipped) == sorted(mtimes)
+    assert {r.instance_id: (root / r.shard).stat().st_mtime_ns for r in index.instances} == mtimes
+
+    victim = index.instances[1]
+    path = root / victim.shard
+    path.write_bytes(path.read_bytes()[:500])
+    with pytest.raises(FgDrakeError, match=victim.instance_id):
+        read_shard(root, victim, index.tasks)
+    report = build_dataset(root, catalog_jobs(CLASSES, INSTANCES), CONFIG, workers=0, progress=False)
+    assert list(report.built) == [victim.instance_id]
+    assert str(path) in report.corrupt[victim.instance_id]
+    rebuilt = read_shard(root, victim, index.tasks)
+    assert np.array_equal(rebuilt.X_OG, before[1].X_OG) and np.array_equal(rebuilt.labels, before[1].labels)
+
+
+def test_cli_resumes_and_refuses_other_settings(built, capsys):
+    root, _ = built
+    common = ["dataset", "build", "--out", str(root), "--classes", *CLASSES, "--instances", str(INSTANCES),
+              "--render-size", "96", "72", "--crop", "32", "--fused-points", "1500", "--partial-points", "300",
+              "--workers", "0"]
+    assert main([*common, "--views", "4"]) == 0
+    assert "0 built, 4 already valid" in capsys.readouterr().out
+    assert main([*common, "--views", "6"]) == 2
+    assert "views" in capsys.readouterr().err
+
+
+def test_bad_input_is_refused(tmp_path):
+    with pytest.raises(FgDrakeError, match="unknown object class 'teapot'"):
+        catalog_jobs(["teapot"])
+    with pytest.raises(FgDrakeError, match="views"):
+        BuildConfig(views=0)
+    start = time.perf_counter()
+    with pytest.raises(FgDrakeError, match="not reachable"):
+        check_ray_address("127.0.0.1:9", timeout=1.0)
+    with pytest.raises(FgDrakeError, match="HOST:PORT"):
+        build_dataset(tmp_path / "ds", catalog_jobs(["mug"], 1), CONFIG, ray_address="nowhere")
+    assert time.perf_counter() - start < 5.0
+    assert not (tmp_path / "ds").exists()  # refused before anything was written
+
+
+@pytest.mark.slow
+def test_ray_build_matches_the_serial_one(built, tmp_path):
+    root, _ = built
+    build_dataset(tmp_path, catalog_jobs(["knife"], 1), CONFIG, workers=1, progress=False)
+    record = read_index(tmp_path).instances[0]
+    assert np.array_equal(read_shard(tmp_path, record).labels, read_shard(root, record).labels)

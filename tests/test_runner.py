@@ -1,0 +1,40 @@
+"""Records survive a killed run: a torn last line is dropped, finished trials are neither lost nor repeated."""
+
+import json
+
+from fg_drake.cli import main
+from fg_drake.paths import scenarios_dir
+from fg_drake.trials.records import StageOutcome, TrialRecord, append_record, read_records
+from fg_drake.trials.runner import _resume
+
+
+def _record(trial: int) -> TrialRecord:
+    record = TrialRecord(scenario="s.yaml", seed=1, trial=trial)
+    record.stages["perception"] = StageOutcome(True)
+    record.stages["action"] = StageOutcome(False, "object dropped during the hold")
+    return record
+
+
+def test_torn_last_line_is_dropped(tmp_path):
+    path = tmp_path / "trials.jsonl"
+    append_record(path, _record(0))
+    append_record(path, _record(1))
+    with path.open("a") as stream:
+        stream.write('{"scenario": "s.yaml", "seed"')  # killed mid-write
+    records = _resume(path)
+    assert [r.trial for r in records] == [0, 1]
+    assert len(path.read_text().splitlines()) == 2  # the torn tail is gone before new lines are appended
+    assert read_records(path)[1].stages["action"].reason == "object dropped during the hold"
+    assert not records[1].success and records[1].failed_stage == "action"
+
+
+def test_rerun_resumes_without_repeating(tmp_path):
+    scenario = str(scenarios_dir() / "quickstart.yaml")
+    assert main(["run", scenario, "--trials", "1", "--out", str(tmp_path)]) == 0
+    first = (tmp_path / "trials.jsonl").read_text().splitlines()
+    assert main(["run", scenario, "--trials", "2", "--out", str(tmp_path)]) == 0
+    lines = (tmp_path / "trials.jsonl").read_text().splitlines()
+    assert lines[0] == first[0]
+    assert sorted(json.loads(line)["trial"] for line in lines) == [0, 1]
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["settings"]["task_agnostic"]["trials"] == 2
