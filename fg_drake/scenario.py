@@ -238,6 +238,7 @@ def validate(scenario: Scenario, path: Path | str) -> None:
             raise ScenarioError(f"{where}.path: a custom object needs the folder holding object.yaml")
         if obj.mass <= 0:
             raise ScenarioError(f"{where}.mass: must be positive, got {obj.mass}")
+    _check_model_files(scenario, path)
     if "wrist" not in scenario.cameras:
         raise ScenarioError(f"{path}: cameras: a camera named 'wrist' is required (the eye-in-hand camera)")
     if len(scenario.robot.home_q) != 7:
@@ -253,6 +254,26 @@ def validate(scenario: Scenario, path: Path | str) -> None:
             f"{path}: trials.objects_per_trial: {scenario.trials.objects_per_trial} must be between 1 and the "
             f"number of objects ({len(scenario.objects)})"
         )
+
+
+def _check_model_files(scenario: Scenario, path: Path | str) -> None:
+    """Every add_model file resolves to an existing file, so a typo is caught at load time, by name."""
+    from pydrake.multibody.parsing import PackageMap
+
+    from fg_drake.paths import models_dir
+
+    packages = PackageMap()
+    packages.AddPackageXml(str(models_dir() / "package.xml"))
+    for index, directive in enumerate(scenario.directives):
+        if directive.add_model is None:
+            continue
+        url = directive.add_model.file
+        try:
+            resolved = packages.ResolveUrl(url) if "://" in url else url
+        except RuntimeError as error:
+            raise ScenarioError(f"{path}: directives[{index}].add_model.file: {url}: {error}") from None
+        if not Path(resolved).is_file():
+            raise ScenarioError(f"{path}: directives[{index}].add_model.file: no model file at {url}")
 
 
 # --- key checking -------------------------------------------------------------------------------------------

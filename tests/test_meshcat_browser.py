@@ -39,7 +39,8 @@ def meshcat(tmp_path_factory):
     sim = build_sim(setup, objects, poses, meshcat)
     names = [o.name for o in objects]
     sim.advance(0.1)
-    segment, candidates, reason = perceive(sim, setup, np.random.default_rng(1))
+    perception = perceive(sim, setup, np.random.default_rng(1))
+    segment, candidates = perception.target, perception.candidates
     assert candidates, reason
     draw_cloud(meshcat, "/fg/cloud", segment.points, point_size=0.004)
     draw_grasps(meshcat, "/fg/grasps", candidates[:8], chosen=0)

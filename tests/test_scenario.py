@@ -42,6 +42,14 @@ def test_overrides_apply(tmp_path):
         ("robot:\n  grip_force: 500\n", ["robot.grip_force", "500"]),
         ("cameras:\n  wrist:\n    widht: 640\n", ["scenario.yaml:3", "cameras.wrist.widht"]),
         ("- 1\n- 2\n", ["top level must be a mapping"]),
+        (
+            "directives:\n- add_model: {name: gen3, file: package://fg_drake/kinova_gen3/nope.urdf}\n",
+            ["directives[0].add_model.file", "nope.urdf"],
+        ),
+        (
+            "directives:\n- add_model: {name: gen3, file: package://nopkg/a.urdf}\n",
+            ["directives[0].add_model.file", "nopkg"],
+        ),
     ],
 )
 def test_bad_input_names_the_key(tmp_path, text, expected):

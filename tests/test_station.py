@@ -1,6 +1,5 @@
 """The station diagram: ports, cameras that see the object, drivers that hold the arm, and a whole pick trial."""
 
-from pathlib import Path
 
 import numpy as np
 import pytest

@@ -79,7 +79,11 @@ class ManipulationConfig:
     receptacle: str = "bowl"  # one of RECEPTACLES, "" for bottle opening
     tool_xy: list[float] = dc.field(default_factory=lambda: [0.50, 0.15])  # tool placement on the table, W
     receptacle_xy: list[float] = dc.field(default_factory=lambda: [0.55, -0.12])
+    tool_yaw_deg: float = 0.0  # tool's yaw on the table (a mug's handle toward the camera: 180)
+    yaw_jitter_deg: float = 11.5  # uniform jitter of that yaw per trial
+    tool_roll_deg: float = 0.0  # roll about the tool's x axis before the yaw (90 lays a bottle on its side)
     placement_jitter: float = 0.02  # m, uniform jitter of both placements per trial
+    stand_height: float = 0.0  # m; > 0 rests the tool's working part on a block this high, the rest overhanging
     num_beans: int = 20
     bean_radius: float = 0.005
     min_sweep_length: float = 0.10  # cleaning / washing: contact path length on the target surface
@@ -122,6 +126,8 @@ def check_config(config: ManipulationConfig, where: str = "manipulation") -> Tas
     for key in positive:
         if getattr(config, key) <= 0:
             raise FgDrakeError(f"{where}.{key}: must be positive, got {getattr(config, key)}")
+    if not 0.0 <= config.stand_height <= 0.15:
+        raise FgDrakeError(f"{where}.stand_height: {config.stand_height} m is outside 0-0.15 m")
     if config.strikes < 1:
         raise FgDrakeError(f"{where}.strikes: must be at least 1, got {config.strikes}")
     if not 20.0 <= config.squeeze_force <= 235.0:

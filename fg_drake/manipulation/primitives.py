@@ -20,7 +20,7 @@ from fg_drake.manipulation.scenes import NAIL_TOP, PLATE_THICKNESS, RECEIVER_MAR
 
 _Z = np.array([0.0, 0.0, 1.0])
 APPROACH_CLEARANCE = 0.08  # m above the effect point before descending
-PRESS_DEPTH = 0.003  # m the working part is pushed into a surface it scrubs
+PRESS_DEPTH = 0.008  # m the working part is pushed into a surface it scrubs (the arm and the grip give way some)
 
 
 @dc.dataclass
@@ -169,7 +169,10 @@ def plan_primitive(scene: TaskScene, X_WO: RigidTransform, X_OG: RigidTransform,
         motion.move_to("present", _posed(R, hold_O, hand_W - toward * (reach + 0.07)))
         motion.hold("offer", 1.0)
     elif task == "bottle_opening":
-        axis_point = X_WO.multiply(_centroid(scene, ("cap",)))
+        # Set the bottle back down where it stood (the grasp lifted it), pressed 2 mm into the table, so that the
+        # table's friction holds the body while the hand turns the cap.
+        motion.line("set down", [*X_WO.translation()[:2], scene.X_WO.translation()[2] - 0.002], steps=2, speed=0.3)
+        axis_point = motion.X_WO.multiply(_centroid(scene, ("cap",)))
         turn = np.deg2rad(config.min_cap_turn_deg + 30.0)
         motion.rotate_about("twist", axis_point, -_Z, turn, steps=int(np.ceil(turn / np.deg2rad(20))), speed=0.5)
         motion.hold("release", 0.3)

@@ -18,12 +18,12 @@ from pathlib import Path
 
 import numpy as np
 import trimesh
-from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
 from pydrake.systems.framework import Context
 
-from fg_drake.manipulation.config import CAPPED_BOTTLE, SQUEEZE_BOTTLE, ManipulationConfig, check_config
+from fg_drake.manipulation.config import CAPPED_BOTTLE, SQUEEZE_BOTTLE, TASKS, ManipulationConfig, check_config
 from fg_drake.objects.model import AnnotatedObject
 from fg_drake.station.scene_objects import SceneObject
 
@@ -65,6 +65,8 @@ class TaskScene:
     bean_poses: list[RigidTransform]
     marker_R: np.ndarray | None = None  # receiver's hand proxy centre in R
     receptacle_size: np.ndarray | None = None  # bounding box (x, y, z) of the receptacle's collision geometry in R
+    stand: SceneObject | None = None  # the block a flat tool rests on (config.stand_height > 0)
+    X_WS: RigidTransform | None = None
 
     def receptacle_box(self) -> tuple[RigidTransform, np.ndarray] | None:
         """The receptacle as a box obstacle (X_WB at the box centre, size) for the planner."""
@@ -73,11 +75,13 @@ class TaskScene:
         return self.X_WR @ RigidTransform([0.0, 0.0, self.receptacle_size[2] / 2]), self.receptacle_size
 
     def scene_objects(self) -> list[SceneObject]:
-        """Tool first (the grasp target), then the receptacle, then the beans."""
-        return [self.tool, *([self.receptacle] if self.receptacle else []), *self.beans]
+        """Tool first (the grasp target), then the receptacle, the beans and the tool's stand."""
+        return [self.tool, *([self.receptacle] if self.receptacle else []), *self.beans,
+                *([self.stand] if self.stand else [])]
 
     def poses(self) -> list[RigidTransform]:
-        return [self.X_WO, *([self.X_WR] if self.receptacle else []), *self.bean_poses]
+        return [self.X_WO, *([self.X_WR] if self.receptacle else []), *self.bean_poses,
+                *([self.X_WS] if self.stand else [])]
 
     def part_points(self, parts: tuple[str, ...], count: int = 400) -> np.ndarray:
         """Surface samples of the named tool parts, in O (for contact and effect-point heuristics)."""
@@ -189,6 +193,7 @@ def bean_sdf(name: str, radius: float) -> str:
 
 # --- own tools ------------------------------------------------------------------------------------------------
 
+FOOT = 0.003  # m, radius of the capped bottle's base feet
 _BOTTLE = {"radius": 0.032, "height": 0.15, "neck_radius": 0.013, "neck": 0.03, "cap_radius": 0.018, "cap": 0.022}
 
 
@@ -216,8 +221,16 @@ def capped_bottle_sdf(name: str) -> str:
     neck = _shape("neck", (0, 0, neck_z, 0, 0, 0), _cylinder(b["neck_radius"], b["neck"]), "0.2 0.5 0.3 0.9")
     top = b["height"] + b["neck"]
     cap = _shape("cap", (0, 0, b["cap"] / 2, 0, 0, 0), _cylinder(b["cap_radius"], b["cap"]), "0.9 0.9 0.9 1")
+    # A ring of small feet on the base: several contact points give the table torsional friction on the body
+    # (a flat cylinder end meets the table at one point in point contact, which cannot resist the cap's turn).
+    feet = "".join(
+        _shape(f"foot_{k}", (0.9 * b["radius"] * np.cos(a), 0.9 * b["radius"] * np.sin(a), FOOT, 0, 0, 0),
+               f"<sphere><radius>{FOOT}</radius></sphere>", "0.2 0.5 0.3 0.9")
+        for k, a in enumerate(np.linspace(0, 2 * np.pi, 8, endpoint=False))
+    )
     links = (
-        f'<link name="{name}">{_inertia(1.2, (2 * b["radius"], 2 * b["radius"], b["height"]))}{body}{neck}</link>'
+        f'<link name="{name}">{_inertia(1.2, (2 * b["radius"], 2 * b["radius"], b["height"]))}{body}{neck}{feet}'
+        "</link>"
         f'<link name="cap"><pose>0 0 {top} 0 0 0</pose>{_inertia(0.01, (0.036, 0.036, b["cap"]))}{cap}</link>'
         + _friction_joint("cap_turn", "revolute", name, "cap", "0 0 0 0 0 0", -1e3, 1e3, CAP_FRICTION, CAP_DAMPING)
     )
@@ -285,7 +298,13 @@ def build_task_scene(config: ManipulationConfig, rng: np.random.Generator, cache
     jitter = lambda: rng.uniform(-config.placement_jitter, config.placement_jitter, 2)  # noqa: E731
     tool, tool_obj = _tool(config, rng, cache_dir)
     tool_xy = np.asarray(config.tool_xy) + jitter()
-    X_WO = RigidTransform(RollPitchYaw(0, 0, rng.uniform(-0.2, 0.2)), [*tool_xy, table_z + 0.001])
+    yaw = np.deg2rad(config.tool_yaw_deg + rng.uniform(-config.yaw_jitter_deg, config.yaw_jitter_deg))
+    R_WO = RotationMatrix(RollPitchYaw(np.deg2rad(config.tool_roll_deg), 0, yaw))
+    z_min = float(np.min((tool_obj.combined_mesh().vertices @ R_WO.matrix().T)[:, 2]))
+    X_WO = RigidTransform(R_WO, [*tool_xy, table_z + config.stand_height + 0.001 - z_min])
+    stand, X_WS = None, None
+    if config.stand_height > 0:
+        stand, X_WS = _stand(config, tool_obj, X_WO, table_z)
     receptacle, X_WR, container, marker, size = None, None, None, None, None
     if spec.receptacle:
         xy = np.asarray(config.receptacle_xy) + jitter()
@@ -318,7 +337,31 @@ def build_task_scene(config: ManipulationConfig, rng: np.random.Generator, cache
         bean_poses = _bean_poses(center + [0, 0, floor], inner, config.bean_radius, config.num_beans)
         beans = [SceneObject(f"bean_{k:02d}", f"bean_{k:02d}", sdf_text=bean_sdf(f"bean_{k:02d}", config.bean_radius))
                  for k in range(config.num_beans)]
-    return TaskScene(config, tool, tool_obj, X_WO, receptacle, X_WR, container, beans, bean_poses, marker, size)
+    return TaskScene(config, tool, tool_obj, X_WO, receptacle, X_WR, container, beans, bean_poses, marker, size,
+                     stand, X_WS)
+
+
+STAND_LENGTH = 0.06  # m along the tool's long axis
+
+
+def _stand(config: ManipulationConfig, obj: AnnotatedObject, X_WO: RigidTransform, table_z: float
+           ) -> tuple[SceneObject, RigidTransform]:
+    """A heavy block under the tool's centre of mass on the working part's side, so the tool balances on it
+    with the part to hold overhanging: a flat tool (a spoon) can then be grasped from above."""
+    use = TASKS[config.task].tools[config.tool]
+    com = obj.combined_mesh().center_mass
+    work = np.mean([obj.parts[p].centroid for p in use.work], axis=0)
+    axis = np.array([work[0] - com[0], work[1] - com[1], 0.0])
+    axis /= np.linalg.norm(axis)
+    center_O = com + axis * (STAND_LENGTH / 2 - 0.01)  # the centre of mass 1 cm inside the block's edge
+    width = float(np.ptp(obj.combined_mesh().vertices @ np.cross([0, 0, 1.0], axis))) + 0.01
+    yaw = float(np.arctan2(*(X_WO.rotation() @ axis)[1::-1]))
+    p_W = X_WO.multiply([center_O[0], center_O[1], 0.0])
+    X_WS = RigidTransform(RollPitchYaw(0, 0, yaw), [p_W[0], p_W[1], table_z + 0.0005])
+    h = config.stand_height
+    shape = _shape("stand", (0, 0, h / 2, 0, 0, 0), _box(STAND_LENGTH, width, h), "0.55 0.4 0.3 1")
+    sdf = _model("stand", f'<link name="stand">{_inertia(3.0, (STAND_LENGTH, width, h))}{shape}</link>')
+    return SceneObject("stand", "stand", sdf_text=sdf, class_name="stand"), X_WS
 
 
 def _cavity_center(obj: AnnotatedObject) -> np.ndarray:

@@ -195,6 +195,8 @@ def run_manipulation_trial(setup: TrialSetup, index: int, meshcat: Meshcat | Non
 
     t0 = time.perf_counter()
     X_WO = sim.body_pose("tool")
+    X_WR = sim.body_pose("receptacle") if scene.receptacle else None
+    model = trial_planning_model(setup, scene)
     remaining, plan, reasons = list(candidates), None, []
     while remaining and len(reasons) < scenario.planning.max_grasp_attempts:
         k = choose_grasp(remaining, scene.tool_object, X_WO, config.task, scenario.workspace.table_z)
@@ -203,7 +205,14 @@ def run_manipulation_trial(setup: TrialSetup, index: int, meshcat: Meshcat | Non
             break
         plan, reason = plan_grasp(setup, remaining.pop(k))
         if plan is not None:
-            break
+            # The primitive must be plannable from this grasp too (the tool as the lift will leave it).
+            X_WO_lifted = RigidTransform([0.0, 0.0, scenario.planning.lift_height]) @ X_WO
+            X_OG = X_WO_lifted.inverse() @ setup.planning.X_WG(plan.lift[-1])
+            _, reason = plan_manipulation(setup, model, scene, X_WO_lifted, X_OG, X_WR, plan.lift[-1],
+                                          plan.candidate.width)
+            if not reason:
+                break
+            plan = None
         reasons.append(reason)
     record.details["planning_attempts"] = len(reasons) + int(plan is not None)
     if not record.record("planning", plan is not None, "; ".join(dict.fromkeys(reasons)), time.perf_counter() - t0):
@@ -221,26 +230,39 @@ def run_manipulation_trial(setup: TrialSetup, index: int, meshcat: Meshcat | Non
         return _finish(record, sim, wall_start)
 
     t0 = time.perf_counter()
-    ok, reason, details = manipulate(sim, setup, scene, plan.candidate.width)
+    ok, reason, details = manipulate(sim, setup, scene, model, plan.candidate.width)
     record.details.update(details)
     record.record("manipulation", ok, reason, time.perf_counter() - t0)
     return _finish(record, sim, wall_start)
 
 
-def manipulate(sim: Sim, setup: TrialSetup, scene: TaskScene, grasp_width: float) -> tuple[bool, str, dict]:
-    """Plan the task's primitive from the tool's pose in the hand, run it on the arm, and apply the task's check."""
+def plan_manipulation(
+    setup: TrialSetup, model: PlanningModel, scene: TaskScene, X_WO: RigidTransform, X_OG: RigidTransform,
+    X_WR: RigidTransform | None, q_start: np.ndarray, finger_gap: float,
+) -> tuple[tuple[list[Segment], list[list[np.ndarray]]] | None, str]:
+    """The task's primitive for the tool at X_WO held at X_OG, and its joint waypoints; (None, why) when the
+    arm cannot follow it."""
+    segments = plan_primitive(scene, X_WO, X_OG, X_WR, setup.scenario.robot.grip_force)
+    plans, reason = plan_segments(model, setup, segments, q_start, finger_gap)
+    if plans is None:
+        return None, f"primitive not plannable: {reason}"
+    return (segments, plans), ""
+
+
+def manipulate(sim: Sim, setup: TrialSetup, scene: TaskScene, model: PlanningModel, grasp_width: float
+               ) -> tuple[bool, str, dict]:
+    """Re-plan the primitive from the tool's actual pose in the hand, run it on the arm, apply the task's check."""
     X_WO = sim.body_pose("tool")
     X_OG = X_WO.inverse() @ _grasp_frame_pose(sim)
     _, held_parts, _ = task_grasp_label(scene.tool_object, X_OG.GetAsMatrix4(), grasp_width, scene.config.task)
     X_WR = sim.body_pose("receptacle") if scene.receptacle else None
-    segments = plan_primitive(scene, X_WO, X_OG, X_WR, setup.scenario.robot.grip_force)
-    model = trial_planning_model(setup, scene)
     q_start = np.asarray(sim.output("arm.state"))[:7]
     finger_gap = float(sim.output("gripper.measured_width")[0])
-    plans, reason = plan_segments(model, setup, segments, q_start, finger_gap)
+    planned, reason = plan_manipulation(setup, model, scene, X_WO, X_OG, X_WR, q_start, finger_gap)
     details: dict = {"held_parts": sorted(held_parts)}
-    if plans is None:
-        return False, f"primitive not planned: {reason}", details
+    if planned is None:
+        return False, reason, details
+    segments, plans = planned
     check = make_check(_probe(sim, scene), frozenset(held_parts))
     monitor_with(sim.simulator, check)
     run_segments(sim, setup, segments, plans)

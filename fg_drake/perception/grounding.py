@@ -30,7 +30,6 @@ import numpy as np
 import torch
 import trimesh
 
-from fg_drake.errors import FgDrakeError
 from fg_drake.perception.segmentation import Segment
 
 FOOTPRINT_CELL = 0.005  # m, grid cell of the fill measure

@@ -4,6 +4,8 @@ KinematicTrajectoryOptimization when the direct path is blocked.
 
 from __future__ import annotations
 
+from itertools import pairwise
+
 import numpy as np
 from pydrake.multibody.inverse_kinematics import MinimumDistanceLowerBoundConstraint
 from pydrake.planning import KinematicTrajectoryOptimization
@@ -25,7 +27,7 @@ def timed_path(
     by 1.5, the peak-to-mean speed ratio of a rest-to-rest cubic, so no joint exceeds its scaled limit.
     """
     limits = velocity_scale * model.velocity_limits
-    legs = [float(np.max(np.abs(q_b - q_a) / limits)) for q_a, q_b in zip(waypoints[:-1], waypoints[1:])]
+    legs = [float(np.max(np.abs(q_b - q_a) / limits)) for q_a, q_b in pairwise(waypoints)]
     total = max(MIN_SEGMENT_SECONDS, 1.5 * sum(legs))
     fractions = np.cumsum([0.0, *legs]) / max(sum(legs), 1e-9)
     if sum(legs) < 1e-9:
@@ -38,7 +40,7 @@ def timed_path(
 
 def path_is_free(model: PlanningModel, waypoints: list[np.ndarray], min_distance: float) -> bool:
     """Straight joint-space legs between waypoints keep at least ``min_distance`` of clearance."""
-    for q_a, q_b in zip(waypoints[:-1], waypoints[1:]):
+    for q_a, q_b in pairwise(waypoints):
         steps = max(2, int(np.ceil(np.max(np.abs(q_b - q_a)) / CHECK_STEP)) + 1)
         for s in np.linspace(0.0, 1.0, steps):
             if model.min_distance((1 - s) * q_a + s * q_b) < min_distance:

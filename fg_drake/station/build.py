@@ -21,8 +21,8 @@ from pydrake.systems.sensors import CameraConfig
 from pydrake.visualization import ApplyVisualizationConfig
 
 from fg_drake.errors import ScenarioError
-from fg_drake.scenario import ARM_JOINTS, Scenario
 from fg_drake.objects.sdf_export import PART_LABEL_BASE, assign_part_labels
+from fg_drake.scenario import ARM_JOINTS, Scenario
 from fg_drake.station.cameras import add_camera
 from fg_drake.station.gripper_driver import GripperDriver
 from fg_drake.station.parsing import make_parser

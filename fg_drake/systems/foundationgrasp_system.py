@@ -174,7 +174,7 @@ class FoundationGraspSystem(LeafSystem):
         if len(cloud) < MIN_CLOUD_POINTS:
             result.reason = "the camera sees almost nothing inside the workspace"
             return result
-        rng = np.random.default_rng([self._seed, int(round(context.get_time() * 1000))])
+        rng = np.random.default_rng([self._seed, round(context.get_time() * 1000)])
         label_image = None
         if self._config.segmentation == "oracle" or self._config.grounding == "oracle":
             label_image = image_array(self.GetInputPort("label").Eval(context))
@@ -183,7 +183,7 @@ class FoundationGraspSystem(LeafSystem):
             found = oracle_segments(cloud, objects, X_WC.translation(), labels=range(len(self._truth.object_classes)))
             result.segments = sorted(found.values(), key=lambda s: -len(s.points))
         else:
-            _, result.segments = segment_objects(cloud, X_WC.translation(), seed=int(rng.integers(1 << 31)))
+            _, result.segments = segment_objects(cloud, X_WC.translation(), seed=rng.integers(1 << 31))
         lap("segmentation")
         if not result.segments:
             result.reason = "no object segment above the table"

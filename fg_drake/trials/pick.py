@@ -21,8 +21,10 @@ from fg_drake.grasping.gripper import MAX_OPENING
 from fg_drake.grasping.sampler import AntipodalSampler
 from fg_drake.perception.cloud import Intrinsics, crop, depth_to_cloud
 from fg_drake.perception.segmentation import Segment, segment_objects
+from fg_drake.perception.self_filter import outside_hand
 from fg_drake.planning.ik import solve_grasp_frame_ik, straight_line_ik
 from fg_drake.planning.motion import plan_transfer, timed_path
+from fg_drake.planning.obstacles import obstacle_boxes
 from fg_drake.planning.observe import solve_observe_pose
 from fg_drake.planning.planning_model import PlanningModel, build_planning_model
 from fg_drake.scenario import Scenario
@@ -116,8 +118,19 @@ def build_sim(
     return Sim(station, simulator, commands)
 
 
-def perceive(sim: Sim, setup: TrialSetup, rng: np.random.Generator) -> tuple[Segment | None, list[GraspCandidate], str]:
-    """Render the wrist camera, segment the table top, sample grasps on the target segment."""
+@dc.dataclass
+class Perception:
+    """What one look with the wrist camera gave: every object segment, the target, its grasp candidates."""
+
+    segments: list[Segment]
+    target: Segment | None
+    candidates: list[GraspCandidate]
+    camera_position: np.ndarray
+    reason: str = ""
+
+
+def perceive(sim: Sim, setup: TrialSetup, rng: np.random.Generator) -> Perception:
+    """Render the wrist camera, segment the table top, sample grasps on the target (the largest segment)."""
     scenario = setup.scenario
     camera = scenario.cameras["wrist"]
     sensor = sim.station.diagram.GetSubsystemByName(f"rgbd_sensor_{camera.name}")
@@ -125,16 +138,18 @@ def perceive(sim: Sim, setup: TrialSetup, rng: np.random.Generator) -> tuple[Seg
     depth = image_array(sim.output("wrist.depth"))
     cloud = depth_to_cloud(depth, Intrinsics.from_camera_info(intrinsics(camera)), X_WC)
     cloud = crop(cloud, scenario.workspace.min, scenario.workspace.max)
+    q_arm = sim.output("arm.state")[:7]
+    cloud = outside_hand(cloud, setup.planning.X_WG(q_arm), float(sim.output("gripper.measured_width")[0]))
+    eye = X_WC.translation()
     if len(cloud) < 100:
-        return None, [], "the camera sees almost nothing inside the workspace"
-    _, segments = segment_objects(cloud, X_WC.translation(), seed=int(rng.integers(1 << 31)))
+        return Perception([], None, [], eye, "the camera sees almost nothing inside the workspace")
+    _, segments = segment_objects(cloud, eye, seed=int(rng.integers(1 << 31)))
     if not segments:
-        return None, [], "no object segment above the table"
+        return Perception([], None, [], eye, "no object segment above the table")
     target = segments[0]
     candidates = setup.sampler.sample(target.points, target.normals, cloud.points, scenario.workspace.table_z, rng)
-    if not candidates:
-        return target, [], "the sampler found no collision-free antipodal grasp"
-    return target, candidates, ""
+    reason = "" if candidates else "the sampler found no collision-free antipodal grasp"
+    return Perception(segments, target, candidates, eye, reason)
 
 
 @dc.dataclass
@@ -145,9 +160,15 @@ class GraspPlan:
     lift: list[np.ndarray]  # straight line up
 
 
-def plan_grasp(setup: TrialSetup, candidate: GraspCandidate) -> tuple[GraspPlan | None, str]:
-    """IK for pre-grasp, straight-line approach and lift, and a collision-free transfer from the observation pose."""
-    planning = setup.planning
+def plan_grasp(
+    setup: TrialSetup, candidate: GraspCandidate, planning: PlanningModel | None = None
+) -> tuple[GraspPlan | None, str]:
+    """IK for pre-grasp, straight-line approach and lift, and a collision-free transfer from the observation pose.
+
+    ``planning`` is the planner's model with the perceived obstacles (see :func:`planning_with_obstacles`); the
+    straight approach and lift ignore obstacles, since they end at or start from the object itself.
+    """
+    planning = planning or setup.planning
     config = setup.scenario.planning
     X_WG = RigidTransform(candidate.X_WG)
     X_WPre = X_WG @ RigidTransform([0.0, 0.0, -config.pregrasp_distance])
@@ -171,6 +192,12 @@ def plan_grasp(setup: TrialSetup, candidate: GraspCandidate) -> tuple[GraspPlan 
     if transfer is None:
         return None, "no collision-free path from the observation pose to the pre-grasp"
     return GraspPlan(candidate, transfer, approach, lift), ""
+
+
+def planning_with_obstacles(setup: TrialSetup, perception: Perception) -> PlanningModel:
+    """The planner's model plus one box per perceived object, so transfers go around them."""
+    boxes = obstacle_boxes(perception.segments, perception.camera_position, setup.scenario.workspace.table_z)
+    return build_planning_model(setup.scenario, boxes)
 
 
 def _move(sim: Sim, setup: TrialSetup, waypoints: list[np.ndarray], speed: float, settle: float = 0.2) -> None:
@@ -226,18 +253,20 @@ def run_pick_trial(setup: TrialSetup, index: int, meshcat: Meshcat | None = None
     sim.advance(scenario.trials.settle_seconds)
 
     t0 = time.perf_counter()
-    segment, candidates, reason = perceive(sim, setup, rng)
+    perception = perceive(sim, setup, rng)
+    candidates = perception.candidates
     record.details["candidates"] = len(candidates)
     if meshcat is not None:
         best = f"  best {candidates[0].score:.2f}" if candidates else ""
-        show_perception(meshcat, segment, candidates, f"{target_obj.class_name}{best}")
-    if not record.record("perception", bool(candidates), reason, time.perf_counter() - t0):
+        show_perception(meshcat, perception.target, candidates, f"{target_obj.class_name}{best}")
+    if not record.record("perception", bool(candidates), perception.reason, time.perf_counter() - t0):
         return _finish(record, sim, wall_start)
 
     t0 = time.perf_counter()
+    planning = planning_with_obstacles(setup, perception)
     plan, reasons = None, []
     for candidate in candidates[: scenario.planning.max_grasp_attempts]:
-        plan, reason = plan_grasp(setup, candidate)
+        plan, reason = plan_grasp(setup, candidate, planning)
         if plan is not None:
             break
         reasons.append(reason)

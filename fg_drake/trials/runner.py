@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
-
 from collections.abc import Callable, Iterator
+from pathlib import Path
 
 from pydrake.geometry import Meshcat, MeshcatParams
 from rich.console import Console

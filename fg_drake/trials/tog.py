@@ -37,8 +37,13 @@ from fg_drake.planning.motion import plan_transfer
 from fg_drake.planning.observe import solve_observe_pose
 from fg_drake.scenario import ObjectConfig, PlacementConfig
 from fg_drake.station.cameras import image_array
-from fg_drake.station.scene_objects import SceneObject, draw_poses, scene_object
-from fg_drake.systems.foundationgrasp_system import FoundationGraspSystem, GraspScorer, RankedGrasps, SceneTruth
+from fg_drake.station.scene_objects import SceneObject, scene_object
+from fg_drake.systems.foundationgrasp_system import (
+    FoundationGraspSystem,
+    GraspScorer,
+    RankedGrasps,
+    SceneTruth,
+)
 from fg_drake.trials.pick import Sim, TrialSetup, _finish, _move, build_sim, execute, plan_grasp
 from fg_drake.trials.records import TrialRecord
 from fg_drake.trials.tog_config import TogConfig, checkpoint_path
@@ -47,7 +52,9 @@ from fg_drake.vocabulary import TASKS, slug
 SNAPSHOT_DIR = "snapshots"  # beside the run's cache folder
 # Clutter: how far bounding circles may overlap (fraction of the sum of radii); overlapping objects are
 # dropped onto the ones below, so they touch, lean and occlude as they settle.
-OVERLAP = {"medium": 0.15, "heavy": 0.45}
+OVERLAP = {"light": 0.0, "medium": 0.15, "heavy": 0.45}
+PLACEMENT_GAP = 0.01  # m between footprints in light clutter
+PLACEMENT_TRIES = 200
 DROP_GAP = 0.005  # m above the top of the objects an overlapping one is dropped from
 
 
@@ -108,8 +115,7 @@ def _resources(method: str, checkpoint: Path | None, text_cache: Path, clip_path
 def tog_resources(setup: TrialSetup) -> TogResources:
     """The run's scorer, training vocabulary and CLIP model, loaded once per process."""
     config = tog_config(setup)
-    needs_checkpoint = config.method != "tag" or "list" not in (config.classes_from, config.tasks_from) or (
-        config.classes_from != "list" or config.tasks_from != "list")
+    needs_checkpoint = config.method != "tag" or config.classes_from != "list" or config.tasks_from != "list"
     checkpoint = checkpoint_path(config) if needs_checkpoint else None
     text_cache = Path(config.text_cache).expanduser() if config.text_cache else setup.cache_dir / "text_cache"
     clip = config.clip_path if config.grounding == "clip" else ""
@@ -167,26 +173,27 @@ def _object_configs(draw: TrialDraw, config: TogConfig) -> list[ObjectConfig]:
 
 
 def clutter_poses(objects: list[SceneObject], configs: list[ObjectConfig], level: str, rng: np.random.Generator,
-                  table_z: float) -> list[RigidTransform]:
-    """Initial poses. light: apart (the scenario's usual placement); medium / heavy: footprints may overlap by
-    OVERLAP of their radii, and an object over others is dropped from just above them."""
-    if level == "light":
-        return draw_poses(objects, configs, rng, table_z)
+                  table_z: float) -> list[RigidTransform | None]:
+    """Initial poses X_WO, the target (first) first. light: footprints apart by PLACEMENT_GAP; medium / heavy:
+    footprints may overlap by OVERLAP of their radii, and an object over others is dropped from just above them.
+    An object with no room left after PLACEMENT_TRIES draws gets None (the trial leaves it out)."""
     poses, placed = [], []  # placed: (xy, radius, top z)
     for scene_obj, config in zip(objects, configs):
         weights = np.asarray(scene_obj.resting_weights, dtype=float)
         X_TO = RigidTransform(scene_obj.resting_poses[rng.choice(len(weights), p=weights / weights.sum())])
         height = float(np.max(scene_obj.annotated.combined_mesh().vertices @ X_TO.rotation().matrix()[2]
                               + X_TO.translation()[2]))
-        xy = np.array([rng.uniform(*config.placement.x), rng.uniform(*config.placement.y)])
-        for _ in range(200):
-            if all(np.linalg.norm(xy - p) > (1 - OVERLAP[level]) * (scene_obj.radius + r) for p, r, _ in placed):
-                break
+        for _ in range(PLACEMENT_TRIES):
             xy = np.array([rng.uniform(*config.placement.x), rng.uniform(*config.placement.y)])
+            if all(np.linalg.norm(xy - p) > (1 - OVERLAP[level]) * (scene_obj.radius + r) + PLACEMENT_GAP * (
+                    level == "light") for p, r, _ in placed):
+                break
+        else:
+            poses.append(None)
+            continue
         under = [top for p, r, top in placed if np.linalg.norm(xy - p) < scene_obj.radius + r]
         base = max(under, default=table_z) + (DROP_GAP if under else 0.002)
-        yaw = rng.uniform(-np.pi, np.pi)
-        X_WT = RigidTransform(RotationMatrix(RollPitchYaw(0, 0, yaw)), [xy[0], xy[1], base])
+        X_WT = RigidTransform(RotationMatrix(RollPitchYaw(0, 0, rng.uniform(-np.pi, np.pi))), [xy[0], xy[1], base])
         poses.append(X_WT @ X_TO)
         placed.append((xy, scene_obj.radius, base + height))
     return poses
@@ -202,16 +209,13 @@ def _perceive(sim: Sim, system: FoundationGraspSystem, context, text: str) -> Ra
     return system.GetOutputPort("ranked_grasps").Eval(context)
 
 
-@lru_cache(maxsize=4)
-def _second_observe_pose(setup: TrialSetup, eye: tuple[float, float, float]) -> np.ndarray:
-    robot = dc.replace(setup.scenario.robot, observe_eye=list(eye))
-    scenario = dc.replace(setup.scenario, robot=robot)
-    return solve_observe_pose(setup.planning, scenario, scenario.cameras["wrist"])
-
-
 def _look_again(sim: Sim, setup: TrialSetup, system, context, text: str, config: TogConfig) -> RankedGrasps | None:
     """Move to the second viewpoint, perceive, come back; None when the arm cannot get there."""
-    q_second = _second_observe_pose(setup, tuple(config.second_eye))
+    scenario = dc.replace(setup.scenario, robot=dc.replace(setup.scenario.robot, observe_eye=list(config.second_eye)))
+    try:
+        q_second = solve_observe_pose(setup.planning, scenario, scenario.cameras["wrist"])
+    except FgDrakeError:
+        return None
     there = plan_transfer(setup.planning, setup.q_observe, q_second, setup.scenario.planning.min_distance)
     if there is None:
         return None
@@ -236,15 +240,17 @@ def _still_on_parts(sim: Sim, setup: TrialSetup, obj: SceneObject, width: float,
     return True, ""
 
 
-def _snapshot(setup: TrialSetup, sim: Sim, index: int, ranked: RankedGrasps, record: TrialRecord) -> None:
-    """The wrist view with the target segment and the top grasp, for the failure report."""
-    from fg_drake.trials.report import save_wrist_snapshot
+@dc.dataclass
+class _View:
+    """What the wrist camera showed when the system perceived (for the failure snapshot)."""
 
-    folder = setup.cache_dir.parent / SNAPSHOT_DIR
-    path = save_wrist_snapshot(folder / f"trial_{index:04d}.png", image_array(sim.output("wrist.color")),
-                               ranked, sim.output("wrist.pose"), setup.scenario.cameras["wrist"],
-                               f"{record.instruction}  [{record.failed_stage}]")
-    record.details["snapshot"] = str(path)
+    rgb: np.ndarray
+    X_WB: RigidTransform
+    ranked: RankedGrasps
+
+
+def _view(sim: Sim, ranked: RankedGrasps) -> _View:
+    return _View(image_array(sim.output("wrist.color")), sim.output("wrist.pose"), ranked)
 
 
 def run_tog_trial(setup: TrialSetup, index: int, meshcat: Meshcat | None = None,
@@ -263,6 +269,8 @@ def run_tog_trial(setup: TrialSetup, index: int, meshcat: Meshcat | None = None,
     objects = [scene_object(c, scenario, rng, setup.cache_dir) for c in configs]
     record.object_instance = objects[0].annotated.instance_id
     poses = clutter_poses(objects, configs, config.clutter, rng, scenario.workspace.table_z)
+    record.details["left_out"] = [o.class_name for o, X in zip(objects, poses) if X is None]
+    objects, poses = [o for o, X in zip(objects, poses) if X is not None], [X for X in poses if X is not None]
     sim = build_sim(setup, objects, poses, meshcat)
     sim.advance(scenario.trials.settle_seconds)
 
@@ -273,10 +281,11 @@ def run_tog_trial(setup: TrialSetup, index: int, meshcat: Meshcat | None = None,
                                    config, truth, resources.clip, seed=int(rng.integers(1 << 31)))
     context = system.CreateDefaultContext()
     ranked = _perceive(sim, system, context, draw.instruction)
-    views = 1
+    views, view = 1, _view(sim, ranked)
     if config.second_view and not ranked.reject and not ranked.candidates:
         again = _look_again(sim, setup, system, context, draw.instruction, config)
-        ranked, views = (again, 2) if again is not None else (ranked, 1)
+        if again is not None:
+            ranked, views, view = again, 2, _View(view.rgb, view.X_WB, again)
     record.details.update(views=views, timings=dict(ranked.timings), candidates=len(ranked.candidates))
     seconds = sum(ranked.timings.values())
 
@@ -285,7 +294,7 @@ def run_tog_trial(setup: TrialSetup, index: int, meshcat: Meshcat | None = None,
     grounded = owner is not None and by_name[owner].class_name == draw.class_name
     reason = ranked.reason if target is None else f"chose {owner or 'no object'} for a {draw.class_name}"
     if not record.record("grounding", grounded, "" if grounded else reason, ranked.timings.get("grounding", 0.0)):
-        return _done(record, sim, wall_start, setup, index, ranked)
+        return _done(record, sim, wall_start, setup, view)
     obj = by_name[owner]
 
     if not draw.compatible:
@@ -293,16 +302,16 @@ def run_tog_trial(setup: TrialSetup, index: int, meshcat: Meshcat | None = None,
             f"did not reject: a {draw.class_name} is not used to {draw.task}"
             + (f" (best score {ranked.scores[0]:.2f})" if len(ranked.scores) else f" ({ranked.reason})"))
         record.record("perception", ranked.reject, why, seconds)
-        return _done(record, sim, wall_start, setup, index, ranked)
+        return _done(record, sim, wall_start, setup, view)
     if ranked.reject or not ranked.candidates:
         record.record("perception", False, ranked.reason, seconds)
-        return _done(record, sim, wall_start, setup, index, ranked)
+        return _done(record, sim, wall_start, setup, view)
     best = ranked.candidates[0]
     X_OG = (sim.body_pose(owner).inverse() @ RigidTransform(best.X_WG)).GetAsMatrix4()
     label = label_grasp(obj.annotated, X_OG, best.width, draw.task)
     record.details.update(top_score=round(float(ranked.scores[0]), 4), top_parts=sorted(label.touched_parts))
     if not record.record("perception", label.positive, "" if label.positive else label.reason, seconds):
-        return _done(record, sim, wall_start, setup, index, ranked)
+        return _done(record, sim, wall_start, setup, view)
 
     t0 = time.perf_counter()
     threshold = config.reject_threshold if resources.scorer is not None else -np.inf
@@ -315,7 +324,7 @@ def run_tog_trial(setup: TrialSetup, index: int, meshcat: Meshcat | None = None,
         reasons.append(why)
     record.details["planning_attempts"] = len(reasons) + int(plan is not None)
     if not record.record("planning", plan is not None, "; ".join(dict.fromkeys(reasons)), time.perf_counter() - t0):
-        return _done(record, sim, wall_start, setup, index, ranked)
+        return _done(record, sim, wall_start, setup, view)
     rank = next(i for i, c in enumerate(ranked.candidates) if c is plan.candidate)
     record.chosen_grasp = {"X_WG": np.round(plan.candidate.X_WG, 5).tolist(), "width": round(plan.candidate.width, 5),
                            "score": round(float(ranked.scores[rank]), 4), "rank": rank}
@@ -326,11 +335,16 @@ def run_tog_trial(setup: TrialSetup, index: int, meshcat: Meshcat | None = None,
     if ok:
         ok, why = _still_on_parts(sim, setup, obj, plan.candidate.width, draw.task)
     record.record("action", ok, why, time.perf_counter() - t0)
-    return _done(record, sim, wall_start, setup, index, ranked)
+    return _done(record, sim, wall_start, setup, view)
 
 
-def _done(record: TrialRecord, sim: Sim, wall_start: float, setup: TrialSetup, index: int,
-          ranked: RankedGrasps) -> TrialRecord:
-    if record.failed_stage is not None and record.stages[record.failed_stage].reason != "rejected":
-        _snapshot(setup, sim, index, ranked, record)
+def _done(record: TrialRecord, sim: Sim, wall_start: float, setup: TrialSetup, view: _View) -> TrialRecord:
+    """Finish the record; a failed trial leaves the wrist view with its top grasp for the report."""
+    if record.failed_stage is not None:
+        from fg_drake.trials.report import save_wrist_snapshot
+
+        path = setup.cache_dir.parent / SNAPSHOT_DIR / f"trial_{record.trial:04d}.png"
+        title = f"{record.instruction}  [{record.failed_stage}: {record.stages[record.failed_stage].reason}]"
+        record.details["snapshot"] = str(save_wrist_snapshot(path, view.rgb, view.ranked, view.X_WB,
+                                                             setup.scenario.cameras["wrist"], title))
     return _finish(record, sim, wall_start)

@@ -43,8 +43,8 @@ class TogConfig:
     distractors: list[int] = dc.field(default_factory=lambda: [0, 0])  # how many, inclusive range
     distractor_classes: list[str] = dc.field(default_factory=list)  # empty: catalog classes outside the pool
     clutter: str = "light"  # light: apart | medium: touching, light occlusion | heavy: piled, occluded
-    area_x: list[float] = dc.field(default_factory=lambda: [0.42, 0.64])  # placement box on the table, W
-    area_y: list[float] = dc.field(default_factory=lambda: [-0.16, 0.16])
+    area_x: list[float] = dc.field(default_factory=lambda: [0.40, 0.68])  # placement box on the table, W
+    area_y: list[float] = dc.field(default_factory=lambda: [-0.22, 0.22])
     second_view: bool = False  # look again from ``second_eye`` when the first view finds no target grasp
     second_eye: list[float] = dc.field(default_factory=lambda: [0.32, 0.22, 0.52])
     crop_pixels: int = 96  # side of the square colour crop the evaluator sees

@@ -10,27 +10,32 @@ manipulation:
   receptacle: plate
   min_sweep_length: 0.1
 - task: bean_scooping
-  tool: tablespoon
+  tool: wooden spoon
   receptacle: pot
+  stand_height: 0.05  # the spoon rests on a block, its handle overhanging
 - task: nail_pounding
   tool: hammer
   receptacle: nail block
 - task: knife_handover
   tool: knife
   receptacle: receiver
+  stand_height: 0.05  # the knife rests on a block by its handle, the blade overhanging
 - task: bean_pouring
   tool: mug
   receptacle: bowl
+  tool_yaw_deg: 127.0  # the handle loop side-on to the wrist camera, so grasps on it are seen
 - task: bottle_opening
   tool: capped bottle
   receptacle: ''
 - task: ingredients_mixing
   tool: wooden spoon
   receptacle: pot
+  stand_height: 0.05
 - task: mug_cleaning
-  tool: sponge
+  tool: scrub brush
   receptacle: mug
   min_sweep_length: 0.06
 - task: ketchup_squeezing
   tool: squeeze bottle
   receptacle: plate
+  tool_roll_deg: 90.0  # lying on its side: a grasp from above turns the nozzle down with the hand level

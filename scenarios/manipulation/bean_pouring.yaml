@@ -8,3 +8,4 @@ manipulation:
 - task: bean_pouring
   tool: mug
   receptacle: bowl
+  tool_yaw_deg: 127.0  # the handle loop side-on to the wrist camera, so grasps on it are seen

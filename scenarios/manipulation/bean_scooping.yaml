@@ -6,5 +6,6 @@ trials:
   output_dir: runs/manipulation/bean_scooping
 manipulation:
 - task: bean_scooping
-  tool: tablespoon
+  tool: wooden spoon
   receptacle: pot
+  stand_height: 0.05  # the spoon rests on a block, its handle overhanging

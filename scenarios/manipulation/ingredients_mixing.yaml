@@ -8,3 +8,4 @@ manipulation:
 - task: ingredients_mixing
   tool: wooden spoon
   receptacle: pot
+  stand_height: 0.05

@@ -8,3 +8,4 @@ manipulation:
 - task: ketchup_squeezing
   tool: squeeze bottle
   receptacle: plate
+  tool_roll_deg: 90.0  # lying on its side: a grasp from above turns the nozzle down with the hand level

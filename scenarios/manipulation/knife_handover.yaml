@@ -8,3 +8,4 @@ manipulation:
 - task: knife_handover
   tool: knife
   receptacle: receiver
+  stand_height: 0.05  # the knife rests on a block by its handle, the blade overhanging

@@ -6,6 +6,6 @@ trials:
   output_dir: runs/manipulation/mug_cleaning
 manipulation:
 - task: mug_cleaning
-  tool: sponge
+  tool: scrub brush
   receptacle: mug
   min_sweep_length: 0.06

@@ -1,0 +1,127 @@
+"""Failure analysis of a run: failure modes by count, the worst cases, and wrist-view snapshots of failures.
+
+A failure mode is the stage a trial failed at plus its reason with the numbers taken out ("object not lifted
+(rose # cm)"), so trials that failed the same way count together. The worst cases come first by how
+confidently wrong the system was: a task-incompatible top grasp that the evaluator scored high, then the
+other failures in stage order. Each names its trial, seed and snapshot so it can be looked at or replayed
+(`run_tog_trial(setup, trial, meshcat)` with the run's scenario reruns it exactly).
+"""
+
+from __future__ import annotations
+
+import re
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+from rich.console import Console
+from rich.table import Table
+
+from fg_drake.errors import FgDrakeError
+from fg_drake.trials.records import STAGES, TrialRecord, read_records
+
+RECORDS_FILE = "trials.jsonl"
+_NUMBER = re.compile(r"-?\d+(?:\.\d+)?")
+
+
+def failure_mode(record: TrialRecord) -> str | None:
+    """'stage: reason' with numbers replaced by '#', or None for a trial that did not fail."""
+    stage = record.failed_stage
+    if stage is None:
+        return None
+    return f"{stage}: {_NUMBER.sub('#', record.stages[stage].reason) or '(no reason given)'}"
+
+
+def _badness(record: TrialRecord) -> tuple[int, float]:
+    stage = record.failed_stage
+    return STAGES.index(stage) if stage in STAGES else len(STAGES), -float(record.details.get("top_score", 0.0))
+
+
+def failure_report(records: list[TrialRecord], worst: int = 10) -> dict:
+    """Failure modes by count per setting, and the ``worst`` failed trials (see the module docstring)."""
+    settings: dict[str, dict] = {}
+    for record in records:
+        entry = settings.setdefault(record.setting, {"trials": 0, "failed": 0, "modes": Counter()})
+        entry["trials"] += 1
+        mode = failure_mode(record)
+        if mode is not None:
+            entry["failed"] += 1
+            entry["modes"][mode] += 1
+    failed = sorted((r for r in records if r.failed_stage is not None), key=_badness)
+    cases = [{
+        "trial": r.trial, "seed": r.seed, "setting": r.setting, "mode": failure_mode(r),
+        "object": f"{r.object_class} ({r.object_instance})", "task": r.task, "instruction": r.instruction,
+        "top_score": r.details.get("top_score"), "snapshot": r.details.get("snapshot", ""),
+    } for r in failed[:worst]]
+    return {
+        "settings": {k: {**v, "modes": dict(v["modes"].most_common())} for k, v in settings.items()},
+        "worst": cases,
+    }
+
+
+def print_report(run_dir: Path, worst: int = 10, console: Console | None = None) -> dict:
+    """Read ``run_dir``/trials.jsonl and print the failure modes and the worst cases."""
+    console = console or Console()
+    path = Path(run_dir) / RECORDS_FILE
+    if not path.is_file():
+        raise FgDrakeError(f"{path}: no trial records (is {run_dir} a run folder written by `fg-drake run`?)")
+    report = failure_report(read_records(path), worst)
+    for setting, entry in report["settings"].items():
+        table = Table(title=f"{setting}: {entry['failed']} of {entry['trials']} trials failed")
+        table.add_column("failure mode")
+        table.add_column("trials", justify="right")
+        for mode, count in entry["modes"].items():
+            table.add_row(mode, str(count))
+        console.print(table)
+    if report["worst"]:
+        console.print("[bold]worst cases[/bold] (replay: run_tog_trial(setup, trial, meshcat) on the run's scenario)")
+    for case in report["worst"]:
+        score = "" if case["top_score"] is None else f" top score {case['top_score']:.2f}"
+        console.print(f"  trial {case['trial']} (seed {case['seed']}, {case['setting']}): {case['mode']}{score}\n"
+                      f"    {case['object']}, task {case['task']}: \"{case['instruction']}\"\n"
+                      f"    snapshot: {case['snapshot'] or '(none)'}")
+    return report
+
+
+def _project(points_W: np.ndarray, X_WC, camera) -> np.ndarray:
+    """Pixel (column, row) of world points in the depth camera (its intrinsics; Drake's camera convention)."""
+    from fg_drake.station.cameras import intrinsics
+
+    info = intrinsics(camera)
+    p_C = (np.asarray(points_W) - X_WC.translation()) @ X_WC.rotation().matrix()
+    z = np.maximum(p_C[:, 2], 1e-6)
+    return np.column_stack([info.focal_x() * p_C[:, 0] / z + info.center_x(),
+                            info.focal_y() * p_C[:, 1] / z + info.center_y()])
+
+
+def save_wrist_snapshot(path: Path, rgb: np.ndarray, ranked, X_WB, camera, title: str) -> Path:
+    """PNG of the wrist view: the grounded segment's pixels, and the top grasp as its fingers and approach."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    X_WC = X_WB @ camera.MakeCameras()[1].core().sensor_pose_in_camera_body()
+    figure, ax = plt.subplots(figsize=(6.4, 5.2))
+    ax.imshow(np.asarray(rgb)[..., :3])
+    target = ranked.target
+    if target is not None:
+        ax.scatter(target.pixels[:, 1], target.pixels[:, 0], s=0.2, c="cyan", alpha=0.25)
+    if ranked.candidates:
+        best = ranked.candidates[0]
+        x, z, p = best.X_WG[:3, 0], best.X_WG[:3, 2], best.X_WG[:3, 3]
+        half = best.width / 2
+        tips = np.array([p + half * x, p - half * x, p + half * x - 0.04 * z, p - half * x - 0.04 * z,
+                         p - 0.04 * z, p - 0.12 * z])
+        uv = _project(tips, X_WC, camera)
+        for a, b in ((0, 2), (1, 3), (2, 3), (4, 5)):
+            ax.plot(uv[[a, b], 0], uv[[a, b], 1], color="yellow", linewidth=2)
+        score = f" score {ranked.scores[0]:.2f}" if len(ranked.scores) else ""
+        ax.text(uv[5, 0], uv[5, 1], score, color="yellow", fontsize=8)
+    ax.set_title(title, fontsize=7, wrap=True)
+    ax.set_axis_off()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    figure.savefig(path, dpi=80, bbox_inches="tight")
+    plt.close(figure)
+    return path

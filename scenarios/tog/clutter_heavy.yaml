@@ -1,0 +1,20 @@
+# Task-oriented grasping (FoundationGrasp, single-view wrist RGB-D). The `tog:` section is
+# fg_drake.trials.tog_config.TogConfig; every other key is the ordinary scenario's (docs/scenario.md).
+# Heavy clutter: 6-10 objects piled in a smaller area: heavy contact and occlusion; a second viewpoint is
+# tried when the first finds no grasp on the target.
+random_seed: 113
+trials:
+  count: 100
+  settle_seconds: 2.0
+  output_dir: runs/tog/clutter_heavy
+tog:
+  setting: clutter_heavy
+  classes_from: held_out
+  tasks_from: seen
+  clutter: heavy
+  distractors: [5, 9]
+  area_x: [0.42, 0.64]
+  area_y: [-0.16, 0.16]
+  second_view: true
+  distractor_classes: [cup, cereal bowl, bottle, saltshaker, sponge, book, charger, mortar, funnel, pepper mill,
+                       measuring cup, hair spray, flashlight, scrub brush, dustcloth]

@@ -1,0 +1,17 @@
+# Task-oriented grasping (FoundationGrasp, single-view wrist RGB-D). The `tog:` section is
+# fg_drake.trials.tog_config.TogConfig; every other key is the ordinary scenario's (docs/scenario.md).
+# Light clutter: 3-5 objects spaced apart, clearly visible (held-out classes as targets, distractors from
+# outside the test set).
+random_seed: 111
+trials:
+  count: 100
+  settle_seconds: 1.2
+  output_dir: runs/tog/clutter_light
+tog:
+  setting: clutter_light
+  classes_from: held_out
+  tasks_from: seen
+  clutter: light
+  distractors: [2, 4]
+  distractor_classes: [cup, cereal bowl, bottle, saltshaker, sponge, book, charger, mortar, funnel, pepper mill,
+                       measuring cup, hair spray, flashlight, scrub brush, dustcloth]

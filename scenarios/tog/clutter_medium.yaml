@@ -1,0 +1,16 @@
+# Task-oriented grasping (FoundationGrasp, single-view wrist RGB-D). The `tog:` section is
+# fg_drake.trials.tog_config.TogConfig; every other key is the ordinary scenario's (docs/scenario.md).
+# Medium clutter: 4-7 objects whose footprints overlap a little: they touch and partly occlude each other.
+random_seed: 112
+trials:
+  count: 100
+  settle_seconds: 1.5
+  output_dir: runs/tog/clutter_medium
+tog:
+  setting: clutter_medium
+  classes_from: held_out
+  tasks_from: seen
+  clutter: medium
+  distractors: [3, 6]
+  distractor_classes: [cup, cereal bowl, bottle, saltshaker, sponge, book, charger, mortar, funnel, pepper mill,
+                       measuring cup, hair spray, flashlight, scrub brush, dustcloth]

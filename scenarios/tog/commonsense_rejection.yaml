@@ -1,0 +1,13 @@
+# Task-oriented grasping (FoundationGrasp, single-view wrist RGB-D). The `tog:` section is
+# fg_drake.trials.tog_config.TogConfig; every other key is the ordinary scenario's (docs/scenario.md).
+# Commonsense rejection: every trial pairs the object with a task it is not used for ("use the hammer to
+# pour"); rejecting every candidate is the correct outcome.
+random_seed: 121
+trials:
+  count: 50
+  output_dir: runs/tog/commonsense_rejection
+tog:
+  setting: commonsense_rejection
+  classes_from: held_out
+  tasks_from: seen
+  reject_fraction: 1.0

@@ -1,0 +1,11 @@
+# Task-oriented grasping (FoundationGrasp, single-view wrist RGB-D). The `tog:` section is
+# fg_drake.trials.tog_config.TogConfig; every other key is the ordinary scenario's (docs/scenario.md).
+# Held-out class: object classes the checkpoint never saw in training (its class-setting test fold).
+random_seed: 102
+trials:
+  count: 100
+  output_dir: runs/tog/held_out_class
+tog:
+  setting: held_out_class
+  classes_from: held_out
+  tasks_from: seen

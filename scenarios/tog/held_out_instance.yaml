@@ -1,0 +1,13 @@
+# Task-oriented grasping (FoundationGrasp, single-view wrist RGB-D). The `tog:` section is
+# fg_drake.trials.tog_config.TogConfig; every other key is the ordinary scenario's (docs/scenario.md).
+# Held-out instance: classes and tasks the checkpoint was trained on, instances no dataset ever held
+# (catalog ids 8-15; the dataset uses 0-7).
+random_seed: 101
+trials:
+  count: 100
+  output_dir: runs/tog/held_out_instance
+tog:
+  setting: held_out_instance
+  classes_from: seen
+  tasks_from: seen
+  instance_ids: [8, 15]

@@ -1,0 +1,144 @@
+"""FoundationGraspSystem on ray-cast RGB-D views of catalog objects: ports, ranking, rejection, one computation
+for all outputs, oracle modes, bad instructions, and a real (tiny) trained checkpoint."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from learning_doubles import FixedKnowledge, HashingEncoder, instruction, tiny_config, write_synthetic_dataset
+from pydrake.math import RigidTransform
+from pydrake.systems.sensors import ImageDepth32F, ImageLabel16I, ImageRgba8U
+from synthetic_scenes import render, table, wrist_camera
+
+from fg_drake.grasping.sampler import AntipodalSampler
+from fg_drake.objects.catalog import generate
+from fg_drake.objects.stable_poses import stable_poses
+from fg_drake.scenario import Scenario
+from fg_drake.systems.foundationgrasp_system import STAGES, FoundationGraspSystem, SceneTruth
+from fg_drake.trials.tog_config import TogConfig
+
+SCENE = (("mug", (0.50, -0.10)), ("bottle", (0.62, 0.10)))
+
+
+def tiny_resources(folder: Path):
+    """TogResources around a FoundationGrasp checkpoint trained for a few steps on the synthetic dataset."""
+    from fg_drake.learning.baselines import KnownConcepts
+    from fg_drake.learning.checkpoint import load_checkpoint
+    from fg_drake.learning.evaluate import run_dir
+    from fg_drake.learning.scoring import TaskGraspScorer
+    from fg_drake.learning.text_features import TextFeatures
+    from fg_drake.learning.train import TrainConfig, Trainer
+    from fg_drake.trials.tog import TogResources
+
+    features = TextFeatures(HashingEncoder())
+    trainer = Trainer("foundationgrasp", "foundationgrasp", "instance", 0, write_synthetic_dataset(folder / "data"),
+                      run_dir(folder / "runs", "foundationgrasp", "instance", 0), tiny_config(),
+                      TrainConfig(epochs=1, batch_size=8, max_samples_per_epoch=16, max_val_pairs=2), features,
+                      FixedKnowledge(), instruction)
+    best = trainer.run(progress=False).best
+    known = KnownConcepts.from_dict(load_checkpoint(best)["meta"]["known"])
+    return TogResources(TaskGraspScorer(best, features, FixedKnowledge()), known), best
+
+
+class HeightScorer:
+    """Scores grasps by the height of G in O (higher is better), squashed into [0, 1]; counts its calls."""
+
+    def __init__(self, offset: float = 0.0) -> None:
+        self.calls, self.offset = 0, offset
+
+    def score(self, points_O, rgb, X_OG, class_name, task, instruction):
+        self.calls += 1
+        assert rgb.shape == (96, 96, 3) and points_O.shape[1] == 3
+        assert abs(points_O.mean(axis=0)).max() < 1e-9  # O is at the segment's centroid
+        return 1 / (1 + np.exp(-50 * X_OG[:, 2, 3])) - self.offset
+
+
+@pytest.fixture(scope="module")
+def scene():
+    """A mug and a bottle on a table, seen from a wrist-camera pose; labels 1 and 2 are the objects."""
+    meshes = [table()]
+    for name, (x, y) in SCENE:
+        obj = generate(name, 9)
+        mesh = obj.combined_mesh().copy()
+        mesh.apply_transform(stable_poses(obj)[0][0])
+        mesh.apply_translation([x, y, 0.0])
+        meshes.append(mesh)
+    view = render(meshes, wrist_camera(target=(0.56, 0.0, 0.0), height=0.5, pitch_deg=60.0))
+    return view
+
+
+def make_system(scene, config: TogConfig, scorer, sampler=None):
+    camera = Scenario().cameras["wrist"]
+    truth = SceneTruth({1: "mug_0", 2: "bottle_1"}, {"mug_0": "mug", "bottle_1": "bottle"})
+    system = FoundationGraspSystem(camera, Scenario().workspace, sampler or AntipodalSampler(), scorer, config, truth)
+    context = system.CreateDefaultContext()
+    color, depth, label = ImageRgba8U(640, 480), ImageDepth32F(640, 480), ImageLabel16I(640, 480)
+    color.mutable_data[:] = 128
+    color.mutable_data[scene.labels == 1] = (200, 30, 30, 255)
+    depth.mutable_data[:] = scene.depth[..., None]
+    label.mutable_data[:] = np.where(scene.labels < 0, 0, scene.labels).astype(np.int16)[..., None]
+    for port, value in (("color", color), ("depth", depth), ("label", label),
+                        ("camera_pose", RigidTransform(scene.X_WC))):
+        system.GetInputPort(port).FixValue(context, value)
+    return system, context
+
+
+def evaluate(system, context, text: str):
+    system.GetInputPort("instruction").FixValue(context, text)
+    return system.GetOutputPort("ranked_grasps").Eval(context)
+
+
+@pytest.mark.parametrize("segmentation,grounding", [("geometric", "geometry"), ("oracle", "oracle")])
+def test_ranks_grasps_on_the_named_object(scene, segmentation, grounding):
+    scorer = HeightScorer()
+    system, context = make_system(scene, TogConfig(segmentation=segmentation, grounding=grounding), scorer)
+    ranked = evaluate(system, context, "Use the mug to pour.")
+    assert (ranked.class_name, ranked.task) == ("mug", "pour")
+    assert ranked.candidates and not ranked.reject and ranked.reason == ""
+    assert np.all(np.diff(ranked.scores) <= 0)  # best first
+    assert np.linalg.norm(ranked.target.centroid[:2] - SCENE[0][1]) < 0.05  # the mug, not the bottle
+    X_WG = system.GetOutputPort("X_WG").Eval(context)
+    np.testing.assert_allclose(X_WG.GetAsMatrix4(), ranked.candidates[0].X_WG)
+    assert system.GetOutputPort("reject").Eval(context) is False
+    assert set(ranked.timings) == set(STAGES) and all(t >= 0 for t in ranked.timings.values())
+    assert scorer.calls == 1  # three outputs, one computation
+    bottle = evaluate(system, context, "Grasp the bottle to pour.")
+    assert scorer.calls == 2, bottle.reason  # a new instruction recomputes
+    assert np.linalg.norm(bottle.target.centroid[:2] - SCENE[1][1]) < 0.05
+
+
+def test_every_score_below_threshold_rejects(scene):
+    system, context = make_system(scene, TogConfig(reject_threshold=0.5), HeightScorer(offset=0.9))
+    ranked = evaluate(system, context, "Use the mug to pound.")
+    assert ranked.reject and ranked.reason.startswith("rejected: every score is below 0.5")
+    assert system.GetOutputPort("reject").Eval(context) is True
+
+
+def test_tag_ranks_by_the_sampler_score_and_never_rejects(scene):
+    system, context = make_system(scene, TogConfig(method="tag", reject_threshold=0.99), None)
+    ranked = evaluate(system, context, "Use the bottle to open.")
+    assert not ranked.reject and np.allclose(ranked.scores, [c.score for c in ranked.candidates])
+
+
+@pytest.mark.parametrize("text,reason", [
+    ("Hello there, robot.", "instruction not understood"),
+    ("Use the toaster to pour.", "'toaster' has no catalog geometry"),
+    ("Use the frying pan to pour.", "no segment looks like a frying pan"),
+])
+def test_bad_instructions_give_reasons(scene, text, reason):
+    system, context = make_system(scene, TogConfig(max_grounding_distance=0.8), HeightScorer())
+    ranked = evaluate(system, context, text)
+    assert not ranked.candidates and reason in ranked.reason
+
+
+def test_a_camera_that_sees_nothing(scene):
+    system, context = make_system(scene, TogConfig(), HeightScorer())
+    system.GetInputPort("depth").FixValue(context, ImageDepth32F(640, 480))  # all zeros: no returns
+    assert evaluate(system, context, "Use the mug to pour.").reason.startswith("the camera sees almost nothing")
+
+
+def test_a_trained_checkpoint_scores_in_unit_range(scene, tmp_path):
+    resources, _ = tiny_resources(tmp_path)
+    system, context = make_system(scene, TogConfig(reject_threshold=0.01), resources.scorer)
+    ranked = evaluate(system, context, "Use the mug to pour.")
+    assert ranked.candidates and np.all((ranked.scores >= 0) & (ranked.scores <= 1))

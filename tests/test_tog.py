@@ -1,0 +1,185 @@
+"""TOG trials: the tog section (checks, pools, draws, clutter placement), the scenarios under scenarios/tog,
+the failure report and its command, and one whole trial in physics with a tiny trained checkpoint."""
+
+import argparse
+import dataclasses as dc
+import json
+
+import numpy as np
+import pytest
+from pydrake.common.yaml import yaml_load_typed
+from test_foundationgrasp_system import tiny_resources
+
+from fg_drake.errors import FgDrakeError
+from fg_drake.learning.baselines import KnownConcepts
+from fg_drake.objects.annotations import compatible_tasks
+from fg_drake.objects.catalog import generate
+from fg_drake.objects.stable_poses import stable_poses
+from fg_drake.paths import scenarios_dir
+from fg_drake.scenario import Scenario
+from fg_drake.station.scene_objects import SceneObject
+from fg_drake.trials.pick import TrialSetup
+from fg_drake.trials.records import StageOutcome, TrialRecord, read_records
+from fg_drake.trials.report import failure_mode, failure_report, print_report
+from fg_drake.trials.tog import (
+    _object_configs,
+    class_pool,
+    clutter_poses,
+    draw_trial,
+    run_tog_trial,
+    task_pool,
+)
+from fg_drake.trials.tog_config import TogConfig, check_tog_config
+
+KNOWN = KnownConcepts(("mug", "knife", "hammer"), ("pour", "cut", "pound"), (("mug", "pour"),))
+
+
+@dc.dataclass
+class TogScenario(Scenario):
+    """The scenario schema with the tog section (what fg_drake.scenario.Scenario gets from the lead)."""
+
+    tog: TogConfig = dc.field(default_factory=TogConfig)
+
+
+@pytest.mark.parametrize("change,message", [
+    ({"method": "gpt4"}, "tog.method: 'gpt4'"),
+    ({"classes_from": "list"}, "tog.classes: classes_from is 'list' but the list is empty"),
+    ({"classes_from": "all"}, "tog.classes_from: 'all'"),
+    ({"classes": ["toaster"], "classes_from": "list"}, "unknown object class 'toaster'"),
+    ({"tasks": ["fly"], "tasks_from": "list"}, "tog.tasks: 'fly'"),
+    ({"distractors": [3, 1]}, "tog.distractors"),
+    ({"grounding": "clip"}, "tog.clip_path"),
+    ({"method": "tag", "reject_fraction": 0.5}, "TAG is task-agnostic"),
+])
+def test_bad_tog_sections_are_named(change, message):
+    with pytest.raises(FgDrakeError, match=message):
+        check_tog_config(dc.replace(TogConfig(), **change))
+
+
+def test_pools_come_from_the_checkpoints_vocabulary():
+    held_out = class_pool(TogConfig(classes_from="held_out"), KNOWN)
+    assert "mug" not in held_out and "ladle" in held_out
+    assert class_pool(TogConfig(classes_from="seen"), KNOWN) == ["hammer", "knife", "mug"]
+    assert task_pool(TogConfig(tasks_from="seen"), KNOWN) == ["cut", "pound", "pour"]
+    assert "scoop" in task_pool(TogConfig(tasks_from="held_out"), KNOWN)
+
+
+def test_draws_are_seeded_compatible_or_rejections():
+    config = TogConfig(classes_from="seen", tasks_from="seen", distractors=[2, 3], instance_ids=[8, 15])
+    draws = [draw_trial(config, KNOWN, np.random.default_rng([5, i])) for i in range(20)]
+    assert draws == [draw_trial(config, KNOWN, np.random.default_rng([5, i])) for i in range(20)]
+    for draw in draws:
+        assert draw.compatible and draw.task in compatible_tasks(draw.class_name)
+        assert 8 <= draw.instance <= 15 and 2 <= len(draw.distractors) <= 3
+        assert draw.class_name not in [c for c, _ in draw.distractors]
+        assert draw.class_name in draw.instruction.lower()
+    rejection = dc.replace(config, reject_fraction=1.0)
+    for i in range(10):
+        draw = draw_trial(rejection, KNOWN, np.random.default_rng(i))
+        assert not draw.compatible and draw.task not in compatible_tasks(draw.class_name)
+    with pytest.raises(FgDrakeError, match="no class in the pool"):
+        draw_trial(TogConfig(classes_from="list", classes=["mug"], tasks_from="list", tasks=["cut"]), KNOWN,
+                   np.random.default_rng(0))
+
+
+def resting_object(config) -> SceneObject:
+    """The SceneObject fields placement needs (no SDF export: that is the station's business)."""
+    obj = generate(config.class_name, config.instance)
+    poses = stable_poses(obj)
+    vertices = obj.combined_mesh().vertices
+    radius = max(float(np.max(np.linalg.norm(vertices @ X[:2, :3].T + X[:2, 3], axis=1))) for X, _ in poses)
+    return SceneObject(config.name, config.name, resting_poses=[X for X, _ in poses],
+                       resting_weights=[w for _, w in poses], radius=radius, class_name=obj.class_name, annotated=obj)
+
+
+def test_heavy_clutter_piles_objects_and_light_keeps_them_apart():
+    draw = draw_trial(TogConfig(classes_from="list", classes=["mug"], tasks_from="list", tasks=["pour"],
+                                distractors=[4, 4], distractor_classes=["cup", "saltshaker", "sponge", "bottle"]),
+                      KNOWN, np.random.default_rng(0))
+    for level in ("light", "heavy"):
+        config = TogConfig(clutter=level, area_x=[0.42, 0.66], area_y=[-0.12, 0.12])
+        configs = _object_configs(draw, config)
+        objects = [resting_object(c) for c in configs]
+        poses = clutter_poses(objects, configs, level, np.random.default_rng(1), 0.0)
+        assert poses[0] is not None  # the target always has room
+        placed = [(o, X) for o, X in zip(objects, poses) if X is not None]
+        if level == "light":
+            for i, (a, Xa) in enumerate(placed):
+                for b, Xb in placed[i + 1:]:
+                    gap = np.linalg.norm(Xa.translation()[:2] - Xb.translation()[:2])
+                    assert gap > a.radius + b.radius
+        else:
+            assert len(placed) == 5 and max(X.translation()[2] for _, X in placed) > 0.03  # dropped on others
+
+
+def test_tog_scenarios_load_and_check():
+    files = sorted((scenarios_dir() / "tog").glob("*.yaml"))
+    assert {f.stem for f in files} >= {"held_out_instance", "held_out_class", "held_out_task", "clutter_light",
+                                       "clutter_medium", "clutter_heavy"}
+    for path in files:
+        scenario = yaml_load_typed(schema=TogScenario, data=path.read_text())
+        check_tog_config(scenario.tog, f"{path}: tog")
+        assert scenario.tog.setting == path.stem and scenario.trials.count >= 50
+        low, high = scenario.tog.distractors
+        if path.stem.startswith("clutter"):
+            assert 3 <= low + 1 and high + 1 <= 10
+
+
+def record(trial: int, stage: str | None, reason: str = "", score: float | None = None) -> TrialRecord:
+    result = TrialRecord("s.yaml", 0, trial, setting="held_out_class/foundationgrasp", object_class="mug",
+                         task="pour", instruction="Use the mug to pour.")
+    for name in ("grounding", "perception", "planning", "action"):
+        result.stages[name] = StageOutcome(name != stage, reason if name == stage else "")
+        if name == stage:
+            break
+    if score is not None:
+        result.details["top_score"] = score
+    return result
+
+
+def test_failure_report_counts_modes_and_orders_the_worst(tmp_path, capsys):
+    records = [record(0, None), record(1, "action", "object not lifted (rose 1.2 cm)"),
+               record(2, "action", "object not lifted (rose 3.4 cm)"),
+               record(3, "perception", "touches body, which pour needs free", score=0.4),
+               record(4, "perception", "touches body, which pour needs free", score=0.9)]
+    assert failure_mode(records[0]) is None and failure_mode(records[1]) == "action: object not lifted (rose # cm)"
+    report = failure_report(records, worst=3)
+    entry = report["settings"]["held_out_class/foundationgrasp"]
+    assert entry["trials"] == 5 and entry["failed"] == 4
+    assert entry["modes"] == {"action: object not lifted (rose # cm)": 2,
+                              "perception: touches body, which pour needs free": 2}
+    assert [case["trial"] for case in report["worst"]] == [4, 3, 1]
+    (tmp_path / "trials.jsonl").write_text("".join(r.to_json() + "\n" for r in records))
+    from fg_drake.trials.report_cli import register
+
+    parser = argparse.ArgumentParser()
+    register(parser.add_subparsers())
+    args = parser.parse_args(["report", str(tmp_path), "--worst", "2"])
+    assert args.func(args) == 0
+    assert "object not lifted (rose # cm)" in capsys.readouterr().out
+    with pytest.raises(FgDrakeError, match="no trial records"):
+        print_report(tmp_path / "missing")
+
+
+def test_a_whole_tog_trial_in_physics(tmp_path):
+    resources, _ = tiny_resources(tmp_path / "model")
+    scenario = Scenario()
+    scenario.source_path = str(tmp_path / "tog.yaml")
+    scenario.tog = TogConfig(setting="test", classes_from="list", classes=["mug"], tasks_from="list",
+                             tasks=["pour", "handover"], reject_threshold=0.01, distractors=[1, 1],
+                             distractor_classes=["saltshaker"], instance_ids=[8, 8])
+    setup = TrialSetup.create(scenario, tmp_path / "run" / "cache")
+    result = run_tog_trial(setup, 0, resources=resources)
+    assert result.setting == "test/foundationgrasp" and result.object_instance == "mug_008"
+    assert result.task in ("pour", "handover") and "mug" in result.instruction.lower()
+    assert next(iter(result.stages)) == "grounding" and set(result.stages) <= {"grounding", "perception", "planning",
+                                                                           "action"}
+    assert result.details["distractors"] == ["saltshaker"]
+    assert set(result.details["timings"]) >= {"knowledge", "segmentation", "grounding"}
+    if not result.success:
+        assert result.stages[result.failed_stage].reason
+        assert (tmp_path / "run" / "snapshots" / "trial_0000.png").stat().st_size > 0
+    path = tmp_path / "trials.jsonl"
+    path.write_text(result.to_json() + "\n")
+    (again,) = read_records(path)
+    assert json.loads(again.to_json()) == json.loads(result.to_json())
