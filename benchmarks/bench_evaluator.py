@@ -5,6 +5,10 @@ Latency is one robot-time scoring call: encode the object (cloud, image, pre-enc
 score all candidates against it. Text encoding is not included (the knowledge layer caches it).
 
     python benchmarks/bench_evaluator.py [--threads N] [--repeats R] [--train-batch B]
+
+With ``--dataset DIR`` (a SimTaskGrasp folder, splits included) it also measures training throughput on real
+data: balanced batches of held-out-class fold 0 through the trainer's loader (cloud resampling, augmentation,
+text lookups and the optimiser step all counted), with the MiniLM encoder through ``--text-cache``.
 """
 
 from __future__ import annotations
@@ -94,6 +98,29 @@ def train_throughput(model: GraspScorer, objects: ObjectInputs, X_OG: torch.Tens
     return len(X_OG) / seconds
 
 
+def real_data_throughput(dataset: str, text_cache: str | None, samples: int, configs: list[str]
+                         ) -> dict[str, float]:
+    """Samples per second of one capped epoch of ``fg-drake train`` per evaluator config on real data."""
+    import tempfile
+    from pathlib import Path
+
+    from fg_drake.knowledge.base import KnowledgeBase
+    from fg_drake.knowledge.encoders import EncodingCache, MiniLMEncoder
+    from fg_drake.knowledge.templates import random_instruction
+    from fg_drake.learning.text_features import TextFeatures
+    from fg_drake.learning.train import TrainConfig, Trainer
+
+    features = TextFeatures(MiniLMEncoder(), EncodingCache(text_cache or Path(dataset) / ".text_cache"))
+    result = {}
+    for name in configs:
+        config = TrainConfig(epochs=1, max_samples_per_epoch=samples, max_val_pairs=0)
+        with tempfile.TemporaryDirectory() as out:
+            trainer = Trainer("foundationgrasp", name, "class", 0, Path(dataset), Path(out), preset(name), config,
+                              features, KnowledgeBase(), random_instruction)
+            result[name] = trainer.train_epoch(progress=False)["samples_per_s"]
+    return result
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--threads", type=int, default=None, help="torch intra-op threads (default: torch's)")
@@ -101,6 +128,11 @@ def main() -> None:
     parser.add_argument("--faithful-repeats", type=int, default=1, help="timed repeats of the faithful model")
     parser.add_argument("--train-batch", type=int, default=8, help="batch of the throughput measurement")
     parser.add_argument("--train-steps", type=int, default=2)
+    parser.add_argument("--dataset", default=None, help="SimTaskGrasp folder: also time training on real data")
+    parser.add_argument("--text-cache", default=None, help="text feature cache for --dataset")
+    parser.add_argument("--train-samples", type=int, default=64, help="samples of the real-data epoch")
+    parser.add_argument("--real-configs", nargs="+", choices=("fast", "faithful"), default=["fast"],
+                        help="configs timed on real data (each encodes its texts once into the cache)")
     args = parser.parse_args()
     if args.threads:
         torch.set_num_threads(args.threads)
@@ -129,6 +161,10 @@ def main() -> None:
               f"-> fast is {faithful[count][0] / fast[count][0]:.1f}x faster")
     print(f"training throughput: fast {fast['train']:.1f} vs faithful {faithful['train']:.1f} samples/s "
           f"-> {fast['train'] / faithful['train']:.1f}x")
+    if args.dataset:
+        real = real_data_throughput(args.dataset, args.text_cache, args.train_samples, args.real_configs)
+        rates = ", ".join(f"{name} {rate:.1f} samples/s" for name, rate in real.items())
+        print(f"training on {args.dataset} (class fold 0, {args.train_samples} samples, batch 32): {rates}")
 
 
 if __name__ == "__main__":

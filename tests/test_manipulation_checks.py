@@ -153,11 +153,11 @@ def _scripted(task: str, bad: bool, tmp_path: Path):
 
 FAST = ("nail_pounding", "bottle_opening", "knife_handover")  # about a second each
 CASES = [t if t in FAST else pytest.param(t, marks=pytest.mark.slow) for t in TOOLS]
-# Good runs that do not pass yet (see docs/manipulation.md, "Open problems"); strict, so a fix shows up.
+# Good runs of the stand-in hand that do not pass (see docs/manipulation.md, "Open problems"); strict, so a fix
+# shows up. The robot trials (tests/test_manipulation_trial.py, the measured runs) do not use this hand.
 OPEN = {
     "ingredients_mixing": "the scripted hand's roll-pitch-yaw joints are singular with the spoon pointing down",
     "bean_scooping": "the dip-and-slide scoop leaves no bean in the tablespoon's shallow bowl",
-    "dish_washing": "no bristle contact with the plate is detected during the strokes",
 }
 GOOD_CASES = [
     pytest.param(t, marks=[pytest.mark.slow, pytest.mark.xfail(strict=True, reason=OPEN[t])]) if t in OPEN else c

@@ -39,7 +39,7 @@ class TogConfig:
     grounding: str = "geometry"  # geometry (catalog shape prototypes) | clip | oracle (label image)
     clip_path: str = ""  # local CLIP weights (folder or open_clip file) for grounding: clip
     clip_model: str = ""  # open_clip model name, e.g. ViT-B-32
-    max_grounding_distance: float = 2.0  # geometry grounding: no segment closer than this is "not seen"
+    max_grounding_distance: float = 3.0  # geometry grounding: no segment closer than this is "not seen"
     distractors: list[int] = dc.field(default_factory=lambda: [0, 0])  # how many, inclusive range
     distractor_classes: list[str] = dc.field(default_factory=list)  # empty: catalog classes outside the pool
     clutter: str = "light"  # light: apart | medium: touching, light occlusion | heavy: piled, occluded

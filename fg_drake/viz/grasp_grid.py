@@ -99,9 +99,9 @@ def plot_top_grasps(objects_and_grasps: Sequence[ObjectGrasps], out_png: Path | 
             ax.view_init(elev=elevation_deg, azim=azimuth_deg)
             ax.set_xticks([]), ax.set_yticks([]), ax.set_zticks([])
             if c == 0:
-                ax.text2D(-0.08, 0.5, row.name, transform=ax.transAxes, rotation=90, va="center", ha="right",
-                          fontsize=9)
-    figure.subplots_adjust(left=0.05, right=0.9, bottom=0.02, top=0.95, wspace=0.02, hspace=0.12)
+                ax.text2D(-0.05, 0.5, row.name, transform=ax.transAxes, rotation=90, va="center", ha="center",
+                          multialignment="center", fontsize=8)
+    figure.subplots_adjust(left=0.06, right=0.9, bottom=0.02, top=0.95, wspace=0.02, hspace=0.12)
     bar_axes = figure.add_axes((0.92, 0.15, 0.015, 0.7))
     figure.colorbar(ScalarMappable(Normalize(0.0, 1.0), SCORE_COLORMAP), cax=bar_axes, label="score")
     out_png = Path(out_png)
