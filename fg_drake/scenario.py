@@ -25,6 +25,7 @@ from pydrake.visualization import VisualizationConfig
 from fg_drake.errors import ScenarioError
 from fg_drake.grasping.sampler import SamplerConfig
 from fg_drake.manipulation.config import ManipulationConfig, check_config
+from fg_drake.trials.tog_config import TogConfig
 
 ARM_JOINTS = tuple(f"joint_{i}" for i in range(1, 8))
 HOME_Q = (0.0, 0.26179939, np.pi, -2.26892803, 0.0, 0.95993109, np.pi / 2)
@@ -175,6 +176,7 @@ class Scenario:
     planning: PlanningConfig = dc.field(default_factory=PlanningConfig)
     trials: TrialsConfig = dc.field(default_factory=TrialsConfig)
     manipulation: list[ManipulationConfig] = dc.field(default_factory=list)  # task-oriented manipulation trials
+    tog: TogConfig | None = None  # task-oriented grasping trials (instruction, FoundationGrasp scoring)
     visualization: VisualizationConfig = dc.field(default_factory=VisualizationConfig)
     source_path: str = ""  # set by load_scenario; relative object paths resolve against it
 

@@ -57,6 +57,16 @@ def _rows(obj: object, prefix: str) -> list[tuple[str, str, str]]:
     return rows
 
 
+def _example(value: object, kind: object) -> object:
+    """An instance to document: optional sections and empty lists of sections show their item's defaults."""
+    args = [a for a in typing.get_args(kind) if a is not type(None)]
+    if value is None and len(args) == 1 and dc.is_dataclass(args[0]):
+        return args[0]()
+    if isinstance(value, list) and not value and args and dc.is_dataclass(args[0]):
+        return [args[0]()]
+    return value
+
+
 def reference() -> str:
     """The markdown text of docs/scenario.md."""
     scenario = Scenario()
@@ -78,7 +88,7 @@ def reference() -> str:
     for name in fields:
         if name in PYDRAKE_SECTIONS or name == "source_path":
             continue
-        value = getattr(scenario, name)
+        value = _example(getattr(scenario, name), fields[name])
         if dc.is_dataclass(value) or (isinstance(value, list) and value and dc.is_dataclass(value[0])):
             example = value[0] if isinstance(value, list) else value
             doc = " ".join((type(example).__doc__ or "").split())

@@ -11,7 +11,7 @@ from pathlib import Path
 
 from fg_drake.errors import FgDrakeError
 
-STAGES = ("grounding", "perception", "planning", "action")
+STAGES = ("grounding", "perception", "planning", "action", "manipulation")
 
 
 @dc.dataclass

@@ -14,10 +14,11 @@ from fg_drake.errors import FgDrakeError
 from fg_drake.scenario import Scenario
 from fg_drake.trials.distributed import check_workers, run_on_ray
 from fg_drake.trials.pick import TrialSetup, run_pick_trial
+from fg_drake.trials.plots import plot_tally
 from fg_drake.trials.records import TrialRecord, append_record, read_records
 from fg_drake.trials.tally import print_tally, tally
 
-RECORDS_FILE, SUMMARY_FILE = "trials.jsonl", "summary.json"
+RECORDS_FILE, SUMMARY_FILE, PLOT_FILE = "trials.jsonl", "summary.json", "summary.png"
 
 
 def start_meshcat() -> Meshcat:
@@ -36,7 +37,15 @@ def _resume(path: Path) -> list[TrialRecord]:
 
 
 def trial_function(scenario: Scenario) -> Callable[..., TrialRecord]:
-    """The kind of trial a scenario asks for."""
+    """The kind of trial a scenario asks for: manipulation, task-oriented grasping, or a task-agnostic pick."""
+    if scenario.manipulation:
+        from fg_drake.manipulation.trial import run_manipulation_trial
+
+        return run_manipulation_trial
+    if scenario.tog is not None:
+        from fg_drake.trials.tog import run_tog_trial
+
+        return run_tog_trial
     return run_pick_trial
 
 
@@ -82,8 +91,10 @@ def run_trials(
     records.sort(key=lambda r: r.trial)
     summary = {"scenario": scenario.source_path, "seed": scenario.random_seed, "settings": tally(records)}
     (out_dir / SUMMARY_FILE).write_text(json.dumps(summary, indent=2))
-    print_tally(summary["settings"], f"{Path(scenario.source_path).name} (seed {scenario.random_seed})", console)
-    console.print(f"records: {records_path}\nsummary: {out_dir / SUMMARY_FILE}")
+    title = f"{Path(scenario.source_path).name} (seed {scenario.random_seed})"
+    print_tally(summary["settings"], title, console)
+    plot = plot_tally(summary["settings"], out_dir / PLOT_FILE, title)
+    console.print(f"records: {records_path}\nsummary: {out_dir / SUMMARY_FILE}\nplot: {plot}")
     return summary
 
 
