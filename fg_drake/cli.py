@@ -15,6 +15,7 @@ from fg_drake.errors import FgDrakeError
 COMMAND_MODULES: tuple[str, ...] = (
     "fg_drake.learning.cli",
     "fg_drake.trials.cli",
+    "fg_drake.trials.report_cli",
     "fg_drake.knowledge.cli",
     "fg_drake.objects.cli",
 )

@@ -25,7 +25,7 @@ from pydrake.visualization import VisualizationConfig
 from fg_drake.errors import ScenarioError
 from fg_drake.grasping.sampler import SamplerConfig
 from fg_drake.manipulation.config import ManipulationConfig, check_config
-from fg_drake.trials.tog_config import TogConfig
+from fg_drake.trials.tog_config import TogConfig, check_tog_config
 
 ARM_JOINTS = tuple(f"joint_{i}" for i in range(1, 8))
 HOME_Q = (0.0, 0.26179939, np.pi, -2.26892803, 0.0, 0.95993109, np.pi / 2)
@@ -247,6 +247,8 @@ def validate(scenario: Scenario, path: Path | str) -> None:
         raise ScenarioError(f"{path}: robot.home_q: needs 7 joint positions, got {len(scenario.robot.home_q)}")
     if not 20.0 <= scenario.robot.grip_force <= 235.0:
         raise ScenarioError(f"{path}: robot.grip_force: {scenario.robot.grip_force} N is outside 20-235 N")
+    if scenario.tog is not None:
+        check_tog_config(scenario.tog, f"{path}: tog")
     for index, manipulation in enumerate(scenario.manipulation):
         check_config(manipulation, f"{path}: manipulation[{index}]")
     if scenario.trials.count < 1:

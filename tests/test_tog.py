@@ -7,7 +7,6 @@ import json
 
 import numpy as np
 import pytest
-from pydrake.common.yaml import yaml_load_typed
 from test_foundationgrasp_system import tiny_resources
 
 from fg_drake.errors import FgDrakeError
@@ -16,7 +15,7 @@ from fg_drake.objects.annotations import compatible_tasks
 from fg_drake.objects.catalog import generate
 from fg_drake.objects.stable_poses import stable_poses
 from fg_drake.paths import scenarios_dir
-from fg_drake.scenario import Scenario
+from fg_drake.scenario import Scenario, load_scenario
 from fg_drake.station.scene_objects import SceneObject
 from fg_drake.trials.pick import TrialSetup
 from fg_drake.trials.records import StageOutcome, TrialRecord, read_records
@@ -32,13 +31,6 @@ from fg_drake.trials.tog import (
 from fg_drake.trials.tog_config import TogConfig, check_tog_config
 
 KNOWN = KnownConcepts(("mug", "knife", "hammer"), ("pour", "cut", "pound"), (("mug", "pour"),))
-
-
-@dc.dataclass
-class TogScenario(Scenario):
-    """The scenario schema with the tog section (what fg_drake.scenario.Scenario gets from the lead)."""
-
-    tog: TogConfig = dc.field(default_factory=TogConfig)
 
 
 @pytest.mark.parametrize("change,message", [
@@ -117,8 +109,7 @@ def test_tog_scenarios_load_and_check():
     assert {f.stem for f in files} >= {"held_out_instance", "held_out_class", "held_out_task", "clutter_light",
                                        "clutter_medium", "clutter_heavy"}
     for path in files:
-        scenario = yaml_load_typed(schema=TogScenario, data=path.read_text())
-        check_tog_config(scenario.tog, f"{path}: tog")
+        scenario = load_scenario(path)
         assert scenario.tog.setting == path.stem and scenario.trials.count >= 50
         low, high = scenario.tog.distractors
         if path.stem.startswith("clutter"):

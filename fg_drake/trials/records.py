@@ -11,6 +11,7 @@ from pathlib import Path
 
 from fg_drake.errors import FgDrakeError
 
+REJECTED = "rejected"  # the perception outcome of a trial whose every grasp scored below the threshold
 STAGES = ("grounding", "perception", "planning", "action", "manipulation")
 
 
@@ -41,7 +42,11 @@ class TrialRecord:
 
     @property
     def success(self) -> bool:
-        return bool(self.stages) and all(s.passed for s in self.stages.values()) and "action" in self.stages
+        """Every stage passed and the trial reached its end: the action, or a correct commonsense rejection."""
+        if not self.stages or not all(s.passed for s in self.stages.values()):
+            return False
+        perception = self.stages.get("perception")
+        return "action" in self.stages or (perception is not None and perception.reason == REJECTED)
 
     @property
     def failed_stage(self) -> str | None:

@@ -45,7 +45,7 @@ from fg_drake.systems.foundationgrasp_system import (
     SceneTruth,
 )
 from fg_drake.trials.pick import Sim, TrialSetup, _finish, _move, build_sim, execute, plan_grasp
-from fg_drake.trials.records import TrialRecord
+from fg_drake.trials.records import REJECTED, TrialRecord
 from fg_drake.trials.tog_config import TogConfig, checkpoint_path
 from fg_drake.vocabulary import TASKS, slug
 
@@ -298,7 +298,7 @@ def run_tog_trial(setup: TrialSetup, index: int, meshcat: Meshcat | None = None,
     obj = by_name[owner]
 
     if not draw.compatible:
-        why = "rejected" if ranked.reject else (
+        why = REJECTED if ranked.reject else (
             f"did not reject: a {draw.class_name} is not used to {draw.task}"
             + (f" (best score {ranked.scores[0]:.2f})" if len(ranked.scores) else f" ({ranked.reason})"))
         record.record("perception", ranked.reject, why, seconds)
