@@ -15,11 +15,11 @@ from fg_drake.learning.dataset_build import (
     BuildConfig,
     build_dataset,
     catalog_jobs,
-    check_ray_address,
 )
 from fg_drake.learning.dataset_format import read_index, read_shard
 from fg_drake.objects.annotations import compatible_tasks
 from fg_drake.objects.catalog import generate
+from fg_drake.ray_cluster import check_reachable
 from fg_drake.vocabulary import TASKS
 
 CONFIG = BuildConfig(views=4, width=96, height=72, crop=32, max_fused_points=1500, max_partial_points=300)
@@ -121,8 +121,8 @@ def test_bad_input_is_refused(tmp_path):
     with pytest.raises(FgDrakeError, match="views"):
         BuildConfig(views=0)
     start = time.perf_counter()
-    with pytest.raises(FgDrakeError, match="not reachable"):
-        check_ray_address("127.0.0.1:9", timeout=1.0)
+    with pytest.raises(FgDrakeError, match="no Ray cluster reachable"):
+        check_reachable("127.0.0.1:9", timeout=1.0)
     with pytest.raises(FgDrakeError, match="HOST:PORT"):
         build_dataset(tmp_path / "ds", catalog_jobs(["mug"], 1), CONFIG, ray_address="nowhere")
     assert time.perf_counter() - start < 5.0

@@ -8,7 +8,7 @@ import pytest
 from fg_drake.cli import main
 from fg_drake.errors import FgDrakeError
 from fg_drake.paths import scenarios_dir
-from fg_drake.trials.distributed import check_reachable, check_workers
+from fg_drake.ray_cluster import check_reachable, check_workers
 
 
 def test_more_workers_than_cores_is_refused():

@@ -20,7 +20,6 @@ shard reads back valid, reports and rebuilds corrupt ones, and refuses to mix in
 from __future__ import annotations
 
 import json
-import socket
 import time
 from collections.abc import Callable, Iterable
 from dataclasses import asdict, dataclass, field
@@ -39,6 +38,7 @@ from fg_drake.learning.dataset_format import (
     write_index,
     write_shard,
 )
+from fg_drake.ray_cluster import check_reachable, init_ray
 from fg_drake.vocabulary import TASKS, slug
 
 BUILD_FILE = "build.json"
@@ -272,19 +272,6 @@ def pending_jobs(root: Path, jobs: list[Job], report: BuildReport) -> list[Job]:
     return todo
 
 
-def check_ray_address(address: str, timeout: float = 3.0) -> None:
-    """Refuse an unreachable Ray head quickly (a TCP connect) instead of letting ray.init hang."""
-    host_port = address.split("://", 1)[-1]
-    host, _, port = host_port.rpartition(":")
-    if not host or not port.isdigit():
-        raise FgDrakeError(f"--ray-address '{address}' must be HOST:PORT (optionally ray://HOST:PORT)")
-    try:
-        with socket.create_connection((host, int(port)), timeout=timeout):
-            pass
-    except OSError as error:
-        raise FgDrakeError(f"Ray head at {address} is not reachable within {timeout:.0f} s: {error}") from error
-
-
 def _run_serial(root: Path, jobs: list[Job], config: BuildConfig, done: Callable[[str, float], None]) -> None:
     for job in jobs:
         done(*_finished(build_and_write(root, job, config)))
@@ -299,12 +286,7 @@ def _run_ray(root: Path, jobs: list[Job], config: BuildConfig, workers: int, add
              done: Callable[[str, float], None]) -> None:
     import ray
 
-    started_here = not ray.is_initialized()
-    if started_here:
-        if address is None:
-            ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False)
-        else:
-            ray.init(address=address, log_to_driver=False)
+    started_here = init_ray(workers, address)
     try:
         remote = ray.remote(num_cpus=1, max_retries=0)(build_and_write)
         root_ref = str(root.resolve())
@@ -348,7 +330,7 @@ def build_dataset(root: Path, jobs: list[Job], config: BuildConfig, workers: int
     if workers < 0:
         raise FgDrakeError(f"dataset build: --workers must be >= 0, got {workers}")
     if ray_address is not None:
-        check_ray_address(ray_address)  # before anything is written
+        check_reachable(ray_address)  # before anything is written
     root = Path(root)
     _check_config(root, config)
     start = time.perf_counter()

@@ -25,47 +25,46 @@ from fg_drake.manipulation.config import OWN_TOOLS, TASKS
 from fg_drake.manipulation.primitives import Segment, plan_primitive
 from fg_drake.manipulation.scenes import TaskScene, build_task_scene
 from fg_drake.objects.model import AnnotatedObject
-from fg_drake.perception.cloud import Intrinsics, crop, depth_to_cloud
-from fg_drake.perception.segmentation import Segment as CloudSegment, segment_objects
+from fg_drake.perception.segmentation import Segment as CloudSegment
 from fg_drake.planning.ik import solve_grasp_frame_ik
 from fg_drake.planning.motion import plan_transfer
 from fg_drake.planning.planning_model import PlanningModel, build_planning_model
-from fg_drake.station.cameras import camera_pose, image_array, intrinsics
 from fg_drake.systems.command_source import GripperStep
-from fg_drake.trials.pick import Sim, TrialSetup, _finish, _move, build_sim, execute, plan_grasp
+from fg_drake.trials.pick import (
+    Sim,
+    TargetChooser,
+    TrialSetup,
+    build_sim,
+    execute,
+    finish_record,
+    move_arm,
+    perceive,
+    plan_grasp,
+)
 from fg_drake.trials.records import TrialRecord
 
 SETTLE_AFTER = 0.5  # s simulated after the primitive before the check decides (beans come to rest)
 MAX_SEGMENT_DISTANCE = 0.10  # m: a segment centroid farther than this from the tool's placement is not the tool
 
 
+def nearest_to(p_W_tool: np.ndarray) -> TargetChooser:
+    """Choose the segment nearest the tool's placement, not the largest: a pot or a plate beside it is often bigger."""
+
+    def choose(segments: list[CloudSegment]) -> tuple[CloudSegment | None, str]:
+        distances = [float(np.linalg.norm(s.centroid[:2] - p_W_tool[:2])) for s in segments]
+        if min(distances) > MAX_SEGMENT_DISTANCE:
+            return None, f"no segment within {100 * MAX_SEGMENT_DISTANCE:.0f} cm of the tool's placement"
+        return segments[int(np.argmin(distances))], ""
+
+    return choose
+
+
 def perceive_tool(
     sim: Sim, setup: TrialSetup, rng: np.random.Generator, p_W_tool: np.ndarray
 ) -> tuple[CloudSegment | None, list[GraspCandidate], str]:
-    """Wrist-camera cloud, table-top segments, and grasp candidates on the segment nearest the tool's placement.
-
-    The nearest segment, not the largest: a pot or a plate beside the tool is often bigger.
-    """
-    scenario = setup.scenario
-    camera = scenario.cameras["wrist"]
-    sensor = sim.station.diagram.GetSubsystemByName(f"rgbd_sensor_{camera.name}")
-    X_WC = camera_pose(sensor, sensor.GetMyContextFromRoot(sim.context), camera)
-    depth = image_array(sim.output("wrist.depth"))
-    cloud = depth_to_cloud(depth, Intrinsics.from_camera_info(intrinsics(camera)), X_WC)
-    cloud = crop(cloud, scenario.workspace.min, scenario.workspace.max)
-    if len(cloud) < 100:
-        return None, [], "the camera sees almost nothing inside the workspace"
-    _, segments = segment_objects(cloud, X_WC.translation(), seed=int(rng.integers(1 << 31)))
-    if not segments:
-        return None, [], "no object segment above the table"
-    distances = [float(np.linalg.norm(s.centroid[:2] - p_W_tool[:2])) for s in segments]
-    target = segments[int(np.argmin(distances))]
-    if min(distances) > MAX_SEGMENT_DISTANCE:
-        return None, [], f"no segment within {100 * MAX_SEGMENT_DISTANCE:.0f} cm of the tool's placement"
-    candidates = setup.sampler.sample(target.points, target.normals, cloud.points, scenario.workspace.table_z, rng)
-    if not candidates:
-        return target, [], "the sampler found no collision-free antipodal grasp on the tool"
-    return target, candidates, ""
+    """Wrist-camera cloud, table-top segments, and grasp candidates on the segment nearest the tool."""
+    perception = perceive(sim, setup, rng, nearest_to(p_W_tool))
+    return perception.target, perception.candidates, perception.reason
 
 
 def task_grasp_label(obj: AnnotatedObject, X_OG: np.ndarray, width: float, task: str,
@@ -154,7 +153,7 @@ def run_segments(sim: Sim, setup: TrialSetup, segments: list[Segment], plans: li
     for segment, waypoints in zip(segments, plans):
         if segment.grip_force is not None:
             sim.commands.set_gripper_steps(sim.context, [GripperStep(sim.context.get_time(), 0.0, segment.grip_force)])
-        _move(sim, setup, waypoints, segment.speed, settle=0.05)
+        move_arm(sim, setup, waypoints, segment.speed, settle=0.05)
         if segment.hold_seconds:
             sim.advance(segment.hold_seconds)
 
@@ -191,7 +190,7 @@ def run_manipulation_trial(setup: TrialSetup, index: int, meshcat: Meshcat | Non
     _, candidates, reason = perceive_tool(sim, setup, rng, scene.X_WO.translation())
     record.details["candidates"] = len(candidates)
     if not record.record("perception", bool(candidates), reason, time.perf_counter() - t0):
-        return _finish(record, sim, wall_start)
+        return finish_record(record, sim, wall_start)
 
     t0 = time.perf_counter()
     X_WO = sim.body_pose("tool")
@@ -216,7 +215,7 @@ def run_manipulation_trial(setup: TrialSetup, index: int, meshcat: Meshcat | Non
         reasons.append(reason)
     record.details["planning_attempts"] = len(reasons) + int(plan is not None)
     if not record.record("planning", plan is not None, "; ".join(dict.fromkeys(reasons)), time.perf_counter() - t0):
-        return _finish(record, sim, wall_start)
+        return finish_record(record, sim, wall_start)
     record.chosen_grasp = {
         "X_WG": np.round(plan.candidate.X_WG, 5).tolist(),
         "width": round(float(plan.candidate.width), 5),
@@ -227,13 +226,13 @@ def run_manipulation_trial(setup: TrialSetup, index: int, meshcat: Meshcat | Non
     ok, reason, details = execute(sim, setup, plan, "tool")
     record.details.update({k: round(float(v), 5) for k, v in details.items()})
     if not record.record("action", ok, reason, time.perf_counter() - t0):
-        return _finish(record, sim, wall_start)
+        return finish_record(record, sim, wall_start)
 
     t0 = time.perf_counter()
     ok, reason, details = manipulate(sim, setup, scene, model, plan.candidate.width)
     record.details.update(details)
     record.record("manipulation", ok, reason, time.perf_counter() - t0)
-    return _finish(record, sim, wall_start)
+    return finish_record(record, sim, wall_start)
 
 
 def plan_manipulation(

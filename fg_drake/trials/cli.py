@@ -21,8 +21,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from fg_drake.ray_cluster import check_workers
     from fg_drake.scenario import load_scenario
-    from fg_drake.trials.distributed import check_workers
     from fg_drake.trials.runner import run_trials, start_meshcat
 
     check_workers(args.workers, args.ray_address)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import dataclasses as dc
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -24,8 +25,8 @@ from fg_drake.perception.segmentation import Segment, segment_objects
 from fg_drake.perception.self_filter import outside_hand
 from fg_drake.planning.ik import solve_grasp_frame_ik, straight_line_ik
 from fg_drake.planning.motion import plan_transfer, timed_path
-from fg_drake.planning.obstacles import obstacle_boxes
 from fg_drake.planning.observe import solve_observe_pose
+from fg_drake.planning.obstacles import obstacle_boxes
 from fg_drake.planning.planning_model import PlanningModel, build_planning_model
 from fg_drake.scenario import Scenario
 from fg_drake.station.build import Station, build_station
@@ -129,8 +130,18 @@ class Perception:
     reason: str = ""
 
 
-def perceive(sim: Sim, setup: TrialSetup, rng: np.random.Generator) -> Perception:
-    """Render the wrist camera, segment the table top, sample grasps on the target (the largest segment)."""
+TargetChooser = Callable[[list[Segment]], tuple[Segment | None, str]]
+
+
+def largest_segment(segments: list[Segment]) -> tuple[Segment | None, str]:
+    """The task-agnostic target: the biggest thing on the table (segments come largest first)."""
+    return segments[0], ""
+
+
+def perceive(
+    sim: Sim, setup: TrialSetup, rng: np.random.Generator, choose_target: TargetChooser = largest_segment
+) -> Perception:
+    """Render the wrist camera, segment the table top, sample grasps on the target ``choose_target`` picks."""
     scenario = setup.scenario
     camera = scenario.cameras["wrist"]
     sensor = sim.station.diagram.GetSubsystemByName(f"rgbd_sensor_{camera.name}")
@@ -146,7 +157,9 @@ def perceive(sim: Sim, setup: TrialSetup, rng: np.random.Generator) -> Perceptio
     _, segments = segment_objects(cloud, eye, seed=int(rng.integers(1 << 31)))
     if not segments:
         return Perception([], None, [], eye, "no object segment above the table")
-    target = segments[0]
+    target, reason = choose_target(segments)
+    if target is None:
+        return Perception(segments, None, [], eye, reason)
     candidates = setup.sampler.sample(target.points, target.normals, cloud.points, scenario.workspace.table_z, rng)
     reason = "" if candidates else "the sampler found no collision-free antipodal grasp"
     return Perception(segments, target, candidates, eye, reason)
@@ -200,7 +213,7 @@ def planning_with_obstacles(setup: TrialSetup, perception: Perception) -> Planni
     return build_planning_model(setup.scenario, boxes)
 
 
-def _move(sim: Sim, setup: TrialSetup, waypoints: list[np.ndarray], speed: float, settle: float = 0.2) -> None:
+def move_arm(sim: Sim, setup: TrialSetup, waypoints: list[np.ndarray], speed: float, settle: float = 0.2) -> None:
     start = sim.context.get_time()
     trajectory = timed_path(setup.planning, waypoints, setup.scenario.robot.velocity_scale * speed, start)
     sim.commands.set_arm_trajectory(sim.context, trajectory)
@@ -212,8 +225,8 @@ def execute(sim: Sim, setup: TrialSetup, plan: GraspPlan, target_name: str) -> t
     robot, trials = setup.scenario.robot, setup.scenario.trials
     X_WO_start = sim.body_pose(target_name)
     z_start = X_WO_start.translation()[2]
-    _move(sim, setup, plan.to_pregrasp, 1.0)
-    _move(sim, setup, plan.approach, APPROACH_SPEED_SCALE)
+    move_arm(sim, setup, plan.to_pregrasp, 1.0)
+    move_arm(sim, setup, plan.approach, APPROACH_SPEED_SCALE)
     X_WO_now = sim.body_pose(target_name)
     shift = float(np.linalg.norm(X_WO_now.translation() - X_WO_start.translation()))
     tilt = float(np.rad2deg(np.arccos(np.clip(X_WO_start.rotation().col(2) @ X_WO_now.rotation().col(2), -1, 1))))
@@ -226,7 +239,7 @@ def execute(sim: Sim, setup: TrialSetup, plan: GraspPlan, target_name: str) -> t
     closed_width = float(sim.output("gripper.measured_width")[0])
     if closed_width < MIN_HELD_WIDTH:
         return False, "the fingers closed on nothing", {"closed_width": closed_width}
-    _move(sim, setup, plan.lift, 0.5)
+    move_arm(sim, setup, plan.lift, 0.5)
     sim.advance(trials.hold_seconds)
     rise = sim.body_pose(target_name).translation()[2] - z_start
     held_width = float(sim.output("gripper.measured_width")[0])
@@ -260,7 +273,7 @@ def run_pick_trial(setup: TrialSetup, index: int, meshcat: Meshcat | None = None
         best = f"  best {candidates[0].score:.2f}" if candidates else ""
         show_perception(meshcat, perception.target, candidates, f"{target_obj.class_name}{best}")
     if not record.record("perception", bool(candidates), perception.reason, time.perf_counter() - t0):
-        return _finish(record, sim, wall_start)
+        return finish_record(record, sim, wall_start)
 
     t0 = time.perf_counter()
     planning = planning_with_obstacles(setup, perception)
@@ -272,7 +285,7 @@ def run_pick_trial(setup: TrialSetup, index: int, meshcat: Meshcat | None = None
         reasons.append(reason)
     record.details["planning_attempts"] = len(reasons) + int(plan is not None)
     if not record.record("planning", plan is not None, "; ".join(dict.fromkeys(reasons)), time.perf_counter() - t0):
-        return _finish(record, sim, wall_start)
+        return finish_record(record, sim, wall_start)
     if meshcat is not None:
         show_chosen(meshcat, plan.candidate)
     record.chosen_grasp = {
@@ -285,10 +298,10 @@ def run_pick_trial(setup: TrialSetup, index: int, meshcat: Meshcat | None = None
     ok, reason, details = execute(sim, setup, plan, target_name)
     record.details.update({k: round(float(v), 5) for k, v in details.items()})
     record.record("action", ok, reason, time.perf_counter() - t0)
-    return _finish(record, sim, wall_start)
+    return finish_record(record, sim, wall_start)
 
 
-def _finish(record: TrialRecord, sim: Sim, wall_start: float) -> TrialRecord:
+def finish_record(record: TrialRecord, sim: Sim, wall_start: float) -> TrialRecord:
     record.wall_seconds = round(time.perf_counter() - wall_start, 3)
     record.sim_seconds = round(sim.context.get_time(), 3)
     return record

@@ -11,8 +11,9 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
 from fg_drake.errors import FgDrakeError
+from fg_drake.ray_cluster import check_workers
 from fg_drake.scenario import Scenario
-from fg_drake.trials.distributed import check_workers, run_on_ray
+from fg_drake.trials.distributed import run_on_ray
 from fg_drake.trials.pick import TrialSetup, run_pick_trial
 from fg_drake.trials.plots import plot_tally
 from fg_drake.trials.records import TrialRecord, append_record, read_records
@@ -95,6 +96,12 @@ def run_trials(
     print_tally(summary["settings"], title, console)
     plot = plot_tally(summary["settings"], out_dir / PLOT_FILE, title)
     console.print(f"records: {records_path}\nsummary: {out_dir / SUMMARY_FILE}\nplot: {plot}")
+    if scenario.manipulation:
+        from fg_drake.manipulation.report import print_manipulation_table, save_manipulation_summary
+
+        print_manipulation_table(records, console)
+        table_json, table_png = save_manipulation_summary(records, out_dir)
+        console.print(f"manipulation table: {table_json}, {table_png}")
     return summary
 
 

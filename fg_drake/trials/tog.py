@@ -44,7 +44,7 @@ from fg_drake.systems.foundationgrasp_system import (
     RankedGrasps,
     SceneTruth,
 )
-from fg_drake.trials.pick import Sim, TrialSetup, _finish, _move, build_sim, execute, plan_grasp
+from fg_drake.trials.pick import Sim, TrialSetup, build_sim, execute, finish_record, move_arm, plan_grasp
 from fg_drake.trials.records import REJECTED, TrialRecord
 from fg_drake.trials.tog_config import TogConfig, checkpoint_path
 from fg_drake.vocabulary import TASKS, slug
@@ -219,9 +219,9 @@ def _look_again(sim: Sim, setup: TrialSetup, system, context, text: str, config:
     there = plan_transfer(setup.planning, setup.q_observe, q_second, setup.scenario.planning.min_distance)
     if there is None:
         return None
-    _move(sim, setup, there, 1.0)
+    move_arm(sim, setup, there, 1.0)
     result = _perceive(sim, system, context, text)
-    _move(sim, setup, there[::-1], 1.0)
+    move_arm(sim, setup, there[::-1], 1.0)
     return result
 
 
@@ -347,4 +347,4 @@ def _done(record: TrialRecord, sim: Sim, wall_start: float, setup: TrialSetup, v
         title = f"{record.instruction}  [{record.failed_stage}: {record.stages[record.failed_stage].reason}]"
         record.details["snapshot"] = str(save_wrist_snapshot(path, view.rgb, view.ranked, view.X_WB,
                                                              setup.scenario.cameras["wrist"], title))
-    return _finish(record, sim, wall_start)
+    return finish_record(record, sim, wall_start)
