@@ -97,3 +97,10 @@ def test_plot_dataset_grasps_reads_shards(tmp_path):
     _not_blank(path)
     with pytest.raises(FgDrakeError, match="no instance 'cup_9'"):
         plot_dataset_grasps(dataset, ["cup_9"], tmp_path / "top.png")
+
+
+def test_frames_figure_is_drawn(tmp_path):
+    from fg_drake.viz.frames_figure import plot_gripper_frames
+
+    path = plot_gripper_frames(tmp_path / "frames.png")
+    assert path.stat().st_size > 10_000

@@ -106,9 +106,14 @@ def run_trials(
 
 
 def _run_serial(scenario: Scenario, cache_dir: Path, todo: list[int], meshcat: Meshcat | None) -> Iterator[TrialRecord]:
+    """Set up now (so a bad scenario fails before the progress bar), then yield records one trial at a time."""
     setup = TrialSetup.create(scenario, cache_dir)
     run = trial_function(scenario)
-    for index in todo:
-        if meshcat is not None:
-            meshcat.Delete()
-        yield run(setup, index, meshcat)
+
+    def records() -> Iterator[TrialRecord]:
+        for index in todo:
+            if meshcat is not None:
+                meshcat.Delete()
+            yield run(setup, index, meshcat)
+
+    return records()

@@ -47,7 +47,7 @@ class TogConfig:
     area_y: list[float] = dc.field(default_factory=lambda: [-0.22, 0.22])
     second_view: bool = False  # look again from ``second_eye`` when the first view finds no target grasp
     second_eye: list[float] = dc.field(default_factory=lambda: [0.32, 0.22, 0.52])
-    crop_pixels: int = 96  # side of the square colour crop the evaluator sees
+    crop_pixels: int = 64  # side of the square colour crop the evaluator sees: the size its checkpoint trained on
     text_cache: str = ""  # encoded knowledge on disk; empty: the run's cache folder
 
 
