@@ -3,15 +3,20 @@
 from __future__ import annotations
 
 import importlib.util
-import json
 import time
 
 import pytest
 import torch
+from tiny_clip import write_tiny_clip
 
 from fg_drake.errors import FgDrakeError
 from fg_drake.knowledge.encoders import (
-    BertEncoder, ClipEncoder, EncodingCache, MiniLMEncoder, TextEncoder, encoder_from_config,
+    BertEncoder,
+    ClipEncoder,
+    EncodingCache,
+    MiniLMEncoder,
+    TextEncoder,
+    encoder_from_config,
 )
 
 WORDS = ["use", "the", "mug", "to", "pour", "cut", "knife", "a", "grasp", "handle", "cup"]
@@ -41,24 +46,7 @@ def tiny_bert(tmp_path_factory):
 @pytest.fixture(scope="module")
 def tiny_clip(tmp_path_factory):
     """A 2-layer CLIP (text width 32, projection 16, 30-px images) with a character-level BPE vocabulary."""
-    import transformers
-
-    folder = tmp_path_factory.mktemp("tiny_clip")
-    letters = "abcdefghijklmnopqrstuvwxyz"
-    tokens = ["<|startoftext|>", "<|endoftext|>", *letters, *(c + "</w>" for c in letters)]
-    (folder / "vocab.json").write_text(json.dumps({t: i for i, t in enumerate(tokens)}))
-    (folder / "merges.txt").write_text("#version: 0.2\n")
-    transformers.CLIPTokenizer(str(folder / "vocab.json"), str(folder / "merges.txt")).save_pretrained(folder)
-    config = transformers.CLIPConfig(
-        text_config={"vocab_size": len(tokens), "hidden_size": 32, "intermediate_size": 64, "num_hidden_layers": 2,
-                     "num_attention_heads": 2, "max_position_embeddings": 77, "bos_token_id": 0,
-                     "eos_token_id": 1, "pad_token_id": 1},
-        vision_config={"hidden_size": 32, "intermediate_size": 64, "num_hidden_layers": 2, "num_attention_heads": 2,
-                       "image_size": 30, "patch_size": 10},
-        projection_dim=16)
-    torch.manual_seed(0)
-    transformers.CLIPModel(config).save_pretrained(folder)
-    return folder
+    return write_tiny_clip(tmp_path_factory.mktemp("tiny_clip"))
 
 
 def check_tokens(tokens, mask, batch, length, dim):

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 import torch
 import trimesh
+from tiny_clip import write_tiny_clip
 
 from fg_drake.objects.catalog import generate
 from fg_drake.objects.stable_poses import stable_poses
@@ -82,26 +83,11 @@ def test_clip_grounding_compares_crops_with_the_class_text():
 
 
 def test_clip_features_from_a_tiny_local_clip(tmp_path):
-    import json
 
-    import transformers
 
     from fg_drake.knowledge.encoders import ClipEncoder
 
-    letters = "abcdefghijklmnopqrstuvwxyz"
-    tokens = ["<|startoftext|>", "<|endoftext|>", *letters, *(c + "</w>" for c in letters)]
-    (tmp_path / "vocab.json").write_text(json.dumps({t: i for i, t in enumerate(tokens)}))
-    (tmp_path / "merges.txt").write_text("#version: 0.2\n")
-    transformers.CLIPTokenizer(str(tmp_path / "vocab.json"), str(tmp_path / "merges.txt")).save_pretrained(tmp_path)
-    config = transformers.CLIPConfig(
-        text_config={"vocab_size": len(tokens), "hidden_size": 32, "intermediate_size": 64, "num_hidden_layers": 1,
-                     "num_attention_heads": 2, "max_position_embeddings": 77, "bos_token_id": 0,
-                     "eos_token_id": 1, "pad_token_id": 1},
-        vision_config={"hidden_size": 32, "intermediate_size": 64, "num_hidden_layers": 1, "num_attention_heads": 2,
-                       "image_size": 30, "patch_size": 10},
-        projection_dim=16)
-    torch.manual_seed(0)
-    transformers.CLIPModel(config).save_pretrained(tmp_path)
+    write_tiny_clip(tmp_path, layers=1)
     model = ClipFeatures(ClipEncoder(tmp_path))
     assert model.text_features(["a photo of a mug", "a photo of a knife"]).shape == (2, 16)
     image = np.random.default_rng(0).integers(0, 255, (60, 90, 3), dtype=np.uint8)

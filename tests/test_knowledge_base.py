@@ -197,9 +197,7 @@ def test_prompt_sets_match_contract():
 
 
 def test_shipped_base_is_valid_and_complete():
-    folder = shipped_base_dir()
-    if not any(folder.glob("*/*.json")):
-        pytest.skip("the shipped knowledge base has not been written yet")
+    assert any(shipped_base_dir().glob("*/*.json"))
     base = KnowledgeBase()  # validates every file
     missing = [c for c in CLASSES if not base.has(c, "class")] + [t for t in TASKS if not base.has(t, "task")]
     assert not missing, f"shipped base lacks: {', '.join(slug(m) for m in missing)}"

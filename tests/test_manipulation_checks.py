@@ -87,8 +87,8 @@ def test_rotation_taking_turns_a_onto_b():
 
 def test_nail_stays_under_its_weight_and_slides_when_struck():
     """The nail's joint friction: a 5 N push does not drive it measurably, a 40 N push drives it to the stop."""
-    from pydrake.multibody.plant import ExternallyAppliedSpatialForce
     from pydrake.multibody.math import SpatialForce
+    from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 
     builder = DiagramBuilder()
     plant, _ = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.002, discrete_contact_approximation="sap"), builder)

@@ -15,13 +15,13 @@ from pydrake.math import RigidTransform, RotationMatrix
 from rich.console import Console
 
 from fg_drake.grasping.candidates import GraspCandidate
-from fg_drake.manipulation.report import failure_mode, print_manipulation_table, save_manipulation_summary
+from fg_drake.manipulation.report import print_manipulation_table, save_manipulation_summary
 from fg_drake.manipulation.scenes import capped_bottle_object
 from fg_drake.manipulation.trial import choose_grasp, run_manipulation_trial
 from fg_drake.paths import scenarios_dir
 from fg_drake.scenario import load_scenario
 from fg_drake.trials.pick import TrialSetup
-from fg_drake.trials.records import TrialRecord
+from fg_drake.trials.records import TrialRecord, failure_mode
 
 
 def _top_down(X_WO: RigidTransform, p_O: np.ndarray, width: float, score: float) -> GraspCandidate:

@@ -41,7 +41,7 @@ def meshcat(tmp_path_factory):
     sim.advance(0.1)
     perception = perceive(sim, setup, np.random.default_rng(1))
     segment, candidates = perception.target, perception.candidates
-    assert candidates, reason
+    assert candidates, perception.reason
     draw_cloud(meshcat, "/fg/cloud", segment.points, point_size=0.004)
     draw_grasps(meshcat, "/fg/grasps", candidates[:8], chosen=0)
     draw_label(

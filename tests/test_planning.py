@@ -67,7 +67,7 @@ def test_perceived_object_blocks_a_path_through_it(scenario, model):
     points = np.random.default_rng(0).uniform([0.45, -0.03, 0.0], [0.55, 0.03, 0.25], (500, 3))
     segment = Segment(0, points, np.tile([0.0, 0.0, 1.0], (500, 1)), np.zeros((500, 2), int))
     boxes = obstacle_boxes([segment], np.array([0.3, 0.0, 0.55]), 0.0)
-    (X_WB, size), = boxes
+    ((_, size),) = boxes
     assert size[0] > 0.10 + 0.02  # stretched away from the camera to cover the unseen back
     blocked = build_planning_model(scenario, boxes)
     home = np.asarray(scenario.robot.home_q)

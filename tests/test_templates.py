@@ -8,7 +8,14 @@ import pytest
 
 from fg_drake.errors import FgDrakeError
 from fg_drake.knowledge.templates import (
-    TEMPLATES, adjectival, base_verb, gerund, instruction, nominal, parse_instruction, random_instruction,
+    TEMPLATES,
+    adjectival,
+    base_verb,
+    gerund,
+    instruction,
+    nominal,
+    parse_instruction,
+    random_instruction,
     with_article,
 )
 from fg_drake.vocabulary import CLASSES, TASKS

@@ -18,8 +18,8 @@ from fg_drake.paths import scenarios_dir
 from fg_drake.scenario import Scenario, load_scenario
 from fg_drake.station.scene_objects import SceneObject
 from fg_drake.trials.pick import TrialSetup
-from fg_drake.trials.records import StageOutcome, TrialRecord, read_records
-from fg_drake.trials.report import failure_mode, failure_report, print_report
+from fg_drake.trials.records import StageOutcome, TrialRecord, failure_mode, read_records
+from fg_drake.trials.report import failure_report, print_report
 from fg_drake.trials.tog import (
     _object_configs,
     class_pool,

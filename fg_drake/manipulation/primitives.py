@@ -12,8 +12,8 @@ from __future__ import annotations
 import dataclasses as dc
 
 import numpy as np
-from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.common.eigen_geometry import AngleAxis
+from pydrake.math import RigidTransform, RotationMatrix
 
 from fg_drake.manipulation.config import TASKS
 from fg_drake.manipulation.scenes import NAIL_TOP, PLATE_THICKNESS, RECEIVER_MARKER, TaskScene

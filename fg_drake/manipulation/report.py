@@ -9,7 +9,6 @@ as one mode.
 from __future__ import annotations
 
 import json
-import re
 from collections import Counter
 from pathlib import Path
 
@@ -17,18 +16,9 @@ from rich.console import Console
 from rich.table import Table
 
 from fg_drake.manipulation.config import TASKS
-from fg_drake.trials.records import TrialRecord
+from fg_drake.trials.records import TrialRecord, failure_mode
 
 SUMMARY_JSON, SUMMARY_PNG = "manipulation_summary.json", "manipulation_summary.png"
-
-
-def failure_mode(record: TrialRecord) -> str | None:
-    """'stage: reason' of the first failed stage, numbers replaced by '#'; None for a full success."""
-    stage = record.failed_stage
-    if stage is None:
-        return None
-    reason = re.sub(r"-?\d+(\.\d+)?", "#", record.stages[stage].reason) or "(no reason given)"
-    return f"{stage}: {reason}"
 
 
 def manipulation_summary(records: list[TrialRecord]) -> dict:

@@ -23,7 +23,13 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
 from pydrake.systems.framework import Context
 
-from fg_drake.manipulation.config import CAPPED_BOTTLE, SQUEEZE_BOTTLE, TASKS, ManipulationConfig, check_config
+from fg_drake.manipulation.config import (
+    CAPPED_BOTTLE,
+    SQUEEZE_BOTTLE,
+    TASKS,
+    ManipulationConfig,
+    check_config,
+)
 from fg_drake.objects.model import AnnotatedObject
 from fg_drake.station.scene_objects import SceneObject
 
@@ -295,7 +301,7 @@ def build_task_scene(config: ManipulationConfig, rng: np.random.Generator, cache
                      ) -> TaskScene:
     """The task's tool, receptacle and beans at their (jittered) places on the table."""
     spec = check_config(config)
-    jitter = lambda: rng.uniform(-config.placement_jitter, config.placement_jitter, 2)  # noqa: E731
+    jitter = lambda: rng.uniform(-config.placement_jitter, config.placement_jitter, 2)
     tool, tool_obj = _tool(config, rng, cache_dir)
     tool_xy = np.asarray(config.tool_xy) + jitter()
     yaw = np.deg2rad(config.tool_yaw_deg + rng.uniform(-config.yaw_jitter_deg, config.yaw_jitter_deg))

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import dataclasses as dc
 import json
+import re
 from pathlib import Path
 
 from fg_drake.errors import FgDrakeError
@@ -70,6 +71,18 @@ class TrialRecord:
         data.pop("success", None)
         data["stages"] = {k: StageOutcome(**v) for k, v in data.get("stages", {}).items()}
         return cls(**data)
+
+
+_NUMBER = re.compile(r"-?\d+(?:\.\d+)?")
+
+
+def failure_mode(record: TrialRecord) -> str | None:
+    """'stage: reason' of the first failed stage with numbers replaced by '#', so that alike failures group;
+    None for a trial that did not fail."""
+    stage = record.failed_stage
+    if stage is None:
+        return None
+    return f"{stage}: {_NUMBER.sub('#', record.stages[stage].reason) or '(no reason given)'}"
 
 
 def read_records(path: Path) -> list[TrialRecord]:

@@ -9,7 +9,6 @@ other failures in stage order. Each names its trial, seed and snapshot so it can
 
 from __future__ import annotations
 
-import re
 from collections import Counter
 from pathlib import Path
 
@@ -18,20 +17,9 @@ from rich.console import Console
 from rich.table import Table
 
 from fg_drake.errors import FgDrakeError
-from fg_drake.trials.records import STAGES, TrialRecord, read_records
+from fg_drake.trials.records import STAGES, TrialRecord, failure_mode, read_records
 
 RECORDS_FILE = "trials.jsonl"
-_NUMBER = re.compile(r"-?\d+(?:\.\d+)?")
-
-
-def failure_mode(record: TrialRecord) -> str | None:
-    """'stage: reason' with numbers replaced by '#', or None for a trial that did not fail."""
-    stage = record.failed_stage
-    if stage is None:
-        return None
-    return f"{stage}: {_NUMBER.sub('#', record.stages[stage].reason) or '(no reason given)'}"
-
-
 def _badness(record: TrialRecord) -> tuple[int, float]:
     stage = record.failed_stage
     return STAGES.index(stage) if stage in STAGES else len(STAGES), -float(record.details.get("top_score", 0.0))

@@ -7,7 +7,7 @@ from collections import Counter
 from rich.console import Console
 from rich.table import Table
 
-from fg_drake.trials.records import STAGES, TrialRecord
+from fg_drake.trials.records import STAGES, TrialRecord, failure_mode
 
 
 def tally(records: list[TrialRecord]) -> dict:
@@ -25,9 +25,9 @@ def tally(records: list[TrialRecord]) -> dict:
             if outcome.passed:
                 entry["passed"][stage] += 1
         entry["success"] += int(record.success)
-        failed = record.failed_stage
-        if failed:
-            entry["failures"][f"{failed}: {record.stages[failed].reason}"] += 1
+        mode = failure_mode(record)
+        if mode:
+            entry["failures"][mode] += 1
     summary = {}
     for setting, entry in settings.items():
         n = entry["trials"]

@@ -12,10 +12,10 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from fg_drake.grasping import gripper  # noqa: E402
+from fg_drake.grasping import gripper
 
 AXIS_LENGTH = 0.04
 AXIS_COLORS = ("tab:red", "tab:green", "tab:blue")
