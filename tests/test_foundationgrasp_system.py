@@ -48,7 +48,8 @@ class HeightScorer:
 
     def score(self, points_O, rgb, X_OG, class_name, task, instruction):
         self.calls += 1
-        assert rgb.shape == (96, 96, 3) and points_O.shape[1] == 3
+        side = TogConfig().crop_pixels
+        assert rgb.shape == (side, side, 3) and points_O.shape[1] == 3
         assert abs(points_O.mean(axis=0)).max() < 1e-9  # O is at the segment's centroid
         return 1 / (1 + np.exp(-50 * X_OG[:, 2, 3])) - self.offset
 
