@@ -282,7 +282,7 @@ def _check_model_files(scenario: Scenario, path: Path | str) -> None:
 
 # --- key checking -------------------------------------------------------------------------------------------
 
-def _fields(schema: type) -> dict[str, object] | None:
+def schema_fields(schema: type) -> dict[str, object] | None:
     """Field name -> type for our dataclasses and pydrake's bound structs; None for anything else."""
     if dc.is_dataclass(schema):
         hints = typing.get_type_hints(schema)
@@ -320,7 +320,7 @@ def _check_node(node: yaml.Node, schema: object, key_path: str, path: Path) -> N
         return
     if schema is Transform:
         return  # pydrake checks transforms (tagged rotations)
-    fields = _fields(schema)  # type: ignore[arg-type]
+    fields = schema_fields(schema)  # type: ignore[arg-type]
     if fields is None:
         return
     if not isinstance(node, yaml.MappingNode):

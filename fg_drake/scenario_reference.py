@@ -10,7 +10,7 @@ import typing
 
 import numpy as np
 
-from fg_drake.scenario import Scenario, _fields
+from fg_drake.scenario import Scenario, schema_fields
 
 PYDRAKE_SECTIONS = {
     "plant_config": "pydrake MultibodyPlantConfig (see Drake's docs); the station needs a discrete plant (SAP)",
@@ -44,7 +44,7 @@ def _default_text(value: object) -> str:
 
 def _rows(obj: object, prefix: str) -> list[tuple[str, str, str]]:
     rows = []
-    fields = _fields(type(obj)) or {}
+    fields = schema_fields(type(obj)) or {}
     for name, kind in fields.items():
         value = getattr(obj, name)
         key = f"{prefix}{name}"
@@ -84,7 +84,7 @@ def reference() -> str:
     ]
     lines += [f"| `{key}` | {text} |" for key, text in PYDRAKE_SECTIONS.items()]
     lines += ["", "## fg_drake's keys", ""]
-    fields = _fields(Scenario) or {}
+    fields = schema_fields(Scenario) or {}
     for name in fields:
         if name in PYDRAKE_SECTIONS or name == "source_path":
             continue

@@ -49,9 +49,6 @@ class CommandSource(LeafSystem):
             list(steps)
         )
 
-    def arm_trajectory(self, context: Context) -> PiecewisePolynomial:
-        return self.GetMyContextFromRoot(context).get_abstract_state(self._traj_index).get_value()
-
     def _calc_arm(self, context: Context, output) -> None:
         trajectory = context.get_abstract_state(self._traj_index).get_value()
         t = min(max(context.get_time(), trajectory.start_time()), trajectory.end_time())
