@@ -69,6 +69,28 @@ def test_a_few_steps_reduce_the_loss(dataset, features, tmp_path):
     assert float(loss.detach()) < 0.6 * first
 
 
+def test_pair_items_train_every_labelled_grasp_and_balance_the_loss(dataset, features, tmp_path):
+    config = replace(TRAIN, epochs=1, max_samples_per_epoch=None, item="pair", augment=AugmentConfig(rotate=False))
+    run = trainer(dataset, features, tmp_path, train=config)
+    items = [run.train_set[i] for i in range(6)]
+    objects, X_OG, labels, mask = run.train_collator(items)
+    assert mask.sum() == sum(len(item["labels"]) for item in items) and X_OG.shape[:2] == mask.shape
+    run.model.train()
+    torch.manual_seed(0)
+    losses = []
+    for _ in range(60):
+        loss, labelled = run._loss(objects, X_OG, labels, mask)
+        losses.append(float(loss.detach()))
+        run.optimizer.zero_grad()
+        loss.backward()
+        run.optimizer.step()
+    assert labelled == int(mask.sum()) and losses[-1] < 0.6 * losses[0]
+    stats = run.train_epoch(progress=False)
+    assert stats["grasps_per_s"] > stats["samples_per_s"]  # several labelled grasps per pair item
+    with pytest.raises(FgDrakeError, match="item"):
+        replace(TRAIN, item="object")
+
+
 def test_resume_continues_identically(dataset, features, tmp_path):
     straight = trainer(dataset, features, tmp_path / "a")
     straight.run(progress=False)

@@ -79,6 +79,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     train.add_argument("--max-samples", type=int, default=None, help="samples per epoch at most (budget)")
     train.add_argument("--points", type=int, default=None, help="object points per item (default: preset's)")
     train.add_argument("--batch-size", type=int, default=None)
+    train.add_argument("--lr", type=float, default=None, help="Adam learning rate (default 1e-4, the paper's)")
+    train.add_argument("--item", choices=("grasp", "pair"), default="grasp",
+                       help="grasp: one labelled grasp per item (the paper); pair: all labelled grasps of an "
+                            "(instance, task) pair against one object encoding (~20x the labels per CPU second)")
     train.add_argument("--workers", type=int, default=0, help="DataLoader worker processes")
     train.add_argument("--seed", type=int, default=0)
     train.add_argument("--out", type=Path, default=DEFAULT_RUNS, help="runs folder")
@@ -116,11 +120,14 @@ def _train(args: argparse.Namespace) -> int:
 
     overrides = {} if args.points is None else {"num_points": args.points}
     config = preset(args.config, tuple(args.ablation), **overrides)
-    train_config = TrainConfig(seed=args.seed, num_workers=args.workers, max_samples_per_epoch=args.max_samples)
+    train_config = TrainConfig(seed=args.seed, num_workers=args.workers, max_samples_per_epoch=args.max_samples,
+                               item=args.item)
     if args.epochs is not None:
         train_config = replace(train_config, epochs=args.epochs)
     if args.batch_size is not None:
         train_config = replace(train_config, batch_size=args.batch_size)
+    if args.lr is not None:
+        train_config = replace(train_config, lr=args.lr)
     label = "+".join([args.method, *([] if args.config == "fast" else [args.config]), *args.ablation])
     features, knowledge, instruction = _text_setup(args, args.out)
     trainer = Trainer(args.method, label, args.setting, args.fold, args.dataset,

@@ -1,7 +1,7 @@
 """Training and evaluation samples from SimTaskGrasp shards: cloud resampling, augmentation, text draws.
 
-A training item is one labelled grasp of one (instance, task) pair; an evaluation item is the pair with all
-its grasps. Each training item draws, from its own seeded generator (seed, epoch, position), one view, one
+A training item is one labelled grasp of one (instance, task) pair (the paper's protocol) or, with pair
+items, the pair with all its labelled grasps; an evaluation item is the pair with all its grasps. Each training item draws, from its own seeded generator (seed, epoch, position), one view, one
 semantic and one geometric paragraph per class and per task, and one instruction, so a run is reproducible
 and a resumed run continues identically whatever the number of workers.
 """
@@ -233,12 +233,43 @@ class Collator:
         return self.objects(items), X_OG, labels
 
 
+class PairCollator(Collator):
+    """Training batches of whole pairs: every labelled grasp of an item scores against one object encoding.
+
+    Grasp counts differ between pairs, so grasps are padded with the identity pose and masked out:
+    -> (objects, X_OG [B, G, 4, 4], labels [B, G], mask [B, G]).
+    """
+
+    def __call__(self, items: list[dict[str, Any]]) -> tuple[ObjectInputs, torch.Tensor, torch.Tensor, torch.Tensor]:
+        count = max(len(item["labels"]) for item in items)
+        X_OG = torch.eye(4).repeat(len(items), count, 1, 1)
+        labels = torch.zeros(len(items), count)
+        mask = torch.zeros(len(items), count, dtype=torch.bool)
+        for i, item in enumerate(items):
+            g = len(item["labels"])
+            X_OG[i, :g] = torch.from_numpy(item["X_OG"])
+            labels[i, :g] = torch.from_numpy(item["labels"])
+            mask[i, :g] = True
+        return self.objects(items), X_OG, labels, mask
+
+
 def training_specs(store: ShardStore, pairs: list[tuple[int, int]]) -> list[ItemSpec]:
     """One item per labelled grasp of every pair."""
     specs = []
     for instance, task in pairs:
         column = store[instance].labels[:, task]
         specs += [ItemSpec(instance, task, int(g), float(column[g])) for g in np.flatnonzero(column != UNLABELLED)]
+    return specs
+
+
+def pair_training_specs(store: ShardStore, pairs: list[tuple[int, int]]) -> list[ItemSpec]:
+    """One item per pair with a labelled grasp (incompatible pairs included: they teach rejection); the
+    item's label is 1 when any of its grasps is compatible, so balanced sampling can weigh pairs."""
+    specs = []
+    for instance, task in pairs:
+        column = store[instance].labels[:, task]
+        if (column != UNLABELLED).any():
+            specs.append(ItemSpec(instance, task, None, float((column == 1).any())))
     return specs
 
 

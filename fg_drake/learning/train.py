@@ -2,7 +2,12 @@
 
 Adam (lr 1e-4, weight decay 1e-4), LambdaLR step decay x0.7 per 20k samples with a 1e-5 floor, batch 32,
 positive/negative-balanced sampling, the spec's augmentation, one knowledge draw per item. Text features are
-encoded once before the first epoch. Each epoch is seeded from (seed, epoch), so resuming from the last
+encoded once before the first epoch.
+
+Items are single grasps (``item="grasp"``, the paper's protocol) or whole pairs (``item="pair"``): every
+labelled grasp of an (instance, task) pair scored against one object encoding. With the cached-object
+(``fast``) geometry a pair costs about what one grasp does, so a CPU epoch sees ~20x more labels; the loss
+then balances positives and negatives inside each batch (half the weight each) instead of by sampling. Each epoch is seeded from (seed, epoch), so resuming from the last
 checkpoint continues exactly as an uninterrupted run would; a checkpoint is written after every epoch.
 """
 
@@ -16,6 +21,7 @@ from typing import Any
 
 import numpy as np
 import torch
+from torch.nn import functional as F
 from torch.utils.data import DataLoader, WeightedRandomSampler
 
 from fg_drake.errors import FgDrakeError
@@ -23,24 +29,27 @@ from fg_drake.learning.baselines import build_model
 from fg_drake.learning.checkpoint import load_checkpoint, save_checkpoint
 from fg_drake.learning.dataset_format import read_index
 from fg_drake.learning.evaluate import CHECKPOINT_NAME, score_pairs
-from fg_drake.learning.evaluator import EvaluatorConfig, GraspScorer, config_to_dict
+from fg_drake.learning.evaluator import EvaluatorConfig, GraspScorer, ObjectInputs, config_to_dict
 from fg_drake.learning.metrics import mean_ap
 from fg_drake.learning.samples import (
     NAME_LENGTH,
     AugmentConfig,
     Collator,
     GraspSamples,
+    PairCollator,
     InstructionFn,
     KnowledgeSource,
     ShardStore,
     dataset_texts,
     evaluation_specs,
     known_concepts,
+    pair_training_specs,
     training_specs,
 )
 from fg_drake.learning.splits import items, load_split
 from fg_drake.learning.text_features import TextFeatures
 
+ITEMS: tuple[str, ...] = ("grasp", "pair")
 LAST_NAME = "last.pt"
 LOG_NAME = "log.jsonl"
 
@@ -62,7 +71,12 @@ class TrainConfig:
     instructions_per_pair: int = 4
     seed: int = 0
     num_workers: int = 0
+    item: str = "grasp"
     augment: AugmentConfig = field(default_factory=AugmentConfig)
+
+    def __post_init__(self) -> None:
+        if self.item not in ITEMS:
+            raise FgDrakeError(f"train config: item must be one of {ITEMS}, got '{self.item}'")
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -109,13 +123,15 @@ class Trainer:
         texts = dataset_texts(self.store, knowledge, instruction, features, config,
                               train_config.paragraphs_per_name, train_config.instructions_per_pair,
                               train_config.seed)
-        self.train_set = GraspSamples(self.store, texts, config.num_points, training_specs(self.store, train_pairs),
-                                      train_config.augment, train_config.seed)
+        specs = (pair_training_specs if train_config.item == "pair" else training_specs)(self.store, train_pairs)
+        self.train_set = GraspSamples(self.store, texts, config.num_points, specs, train_config.augment,
+                                      train_config.seed)
         if len(self.train_set) < 2:
-            raise FgDrakeError(f"{setting} fold {fold}: fewer than two labelled training grasps in {dataset}")
+            raise FgDrakeError(f"{setting} fold {fold}: fewer than two labelled training items in {dataset}")
         val_specs = evaluation_specs(self.store, items(split, index, "val"))[: train_config.max_val_pairs]
         self.val_set = GraspSamples(self.store, texts, config.num_points, val_specs, None, train_config.seed)
         self.collator = Collator(features, self.known, config)
+        self.train_collator = PairCollator(features, self.known, config) if train_config.item == "pair" else self.collator
         torch.manual_seed(train_config.seed)
         name_vectors = (features.vectors(list(self.known.classes), NAME_LENGTH),
                         features.vectors(list(self.known.tasks), NAME_LENGTH))
@@ -170,7 +186,7 @@ class Trainer:
         count = len(labels) if tc.max_samples_per_epoch is None else min(len(labels), tc.max_samples_per_epoch)
         generator = torch.Generator().manual_seed(_seed_for(tc.seed, self.epoch, 1))
         sampler = WeightedRandomSampler(weights, count, replacement=True, generator=generator)
-        return DataLoader(self.train_set, batch_size=tc.batch_size, sampler=sampler, collate_fn=self.collator,
+        return DataLoader(self.train_set, batch_size=tc.batch_size, sampler=sampler, collate_fn=self.train_collator,
                           num_workers=tc.num_workers, drop_last=count > tc.batch_size)
 
     def train_epoch(self, progress: bool = True) -> dict[str, Any]:
@@ -181,23 +197,39 @@ class Trainer:
         self.train_set.set_epoch(self.epoch)
         torch.manual_seed(_seed_for(tc.seed, self.epoch, 2))
         self.model.train()
-        loss_fn = torch.nn.BCEWithLogitsLoss()
-        losses, samples, start = [], 0, time.perf_counter()
+        losses, samples, grasps, start = [], 0, 0, time.perf_counter()
         batches = tqdm(self._loader(), desc=f"{self.label} {self.setting} fold {self.fold} epoch {self.epoch + 1}",
                        disable=not progress, leave=False)
-        for objects, X_OG, labels in batches:
-            labels = labels.to(self.device)
-            loss = loss_fn(self.model(objects.to(self.device), X_OG.to(self.device)), labels)
+        for batch in batches:
+            loss, labelled = self._loss(*batch)
             self.optimizer.zero_grad(set_to_none=True)
             loss.backward()
             self.optimizer.step()
             self.scheduler.step()
             losses.append(float(loss.detach()))
-            samples += len(labels)
+            samples += batch[0].batch_size
+            grasps += labelled
             batches.set_postfix(loss=f"{np.mean(losses[-20:]):.4f}")
-        seconds = time.perf_counter() - start
-        return {"loss": float(np.mean(losses)), "samples": samples, "samples_per_s": samples / max(seconds, 1e-9),
-                "lr": self.optimizer.param_groups[0]["lr"]}
+        seconds = max(time.perf_counter() - start, 1e-9)
+        return {"loss": float(np.mean(losses)), "samples": samples, "samples_per_s": samples / seconds,
+                "grasps_per_s": grasps / seconds, "lr": self.optimizer.param_groups[0]["lr"]}
+
+    def _loss(self, objects: ObjectInputs, X_OG: torch.Tensor, labels: torch.Tensor,
+              mask: torch.Tensor | None = None) -> tuple[torch.Tensor, int]:
+        """(loss, labelled grasps): plain BCE for grasp items; for pair items, BCE with positives and
+        negatives each carrying half the weight (the balance sampling gives grasp items)."""
+        objects, X_OG, labels = objects.to(self.device), X_OG.to(self.device), labels.to(self.device)
+        if mask is None:
+            return F.binary_cross_entropy_with_logits(self.model(objects, X_OG), labels), len(labels)
+        mask = mask.to(self.device)
+        logits = self.model.score_grasps(self.model.encode_object(objects), X_OG)[mask]
+        labels = labels[mask]
+        positive = labels > 0.5
+        weights = torch.where(positive, 0.5 / positive.sum().clamp_min(1), 0.5 / (~positive).sum().clamp_min(1))
+        if not positive.any() or positive.all():
+            weights = torch.full_like(labels, 1.0 / len(labels))
+        loss = (F.binary_cross_entropy_with_logits(logits, labels, reduction="none") * weights).sum()
+        return loss, len(labels)
 
     def validate(self) -> dict[str, float]:
         if len(self.val_set) == 0:
