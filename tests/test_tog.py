@@ -174,3 +174,22 @@ def test_a_whole_tog_trial_in_physics(tmp_path):
     path.write_text(result.to_json() + "\n")
     (again,) = read_records(path)
     assert json.loads(again.to_json()) == json.loads(result.to_json())
+
+
+@pytest.mark.slow
+def test_a_tog_trial_runs_through_the_planner_to_the_hold(tmp_path):
+    """TAG on a lone cup for "pick up" (any grasp on its body counts), with oracle segmentation and grounding:
+    the one simulation goes through planning and the action, and the record says so like a pick trial's."""
+    scenario = Scenario()
+    scenario.source_path = str(tmp_path / "tog.yaml")
+    scenario.tog = TogConfig(setting="test", method="tag", classes_from="list", classes=["cup"], tasks_from="list",
+                             tasks=["pick up"], segmentation="oracle", grounding="oracle", instance_ids=[8, 8])
+    setup = TrialSetup.create(scenario, tmp_path / "run" / "cache")
+    result = run_tog_trial(setup, 0)
+    assert list(result.stages) == ["grounding", "perception", "planning", "action"], result.stages
+    assert result.details["planning_attempts"] >= 1 and result.chosen_grasp["rank"] < result.details["candidates"]
+    assert {"closed_width", "held_width", "rise"} <= set(result.details) or "approach_shift" in result.details
+    assert result.success == result.stages["action"].passed
+    if result.success:
+        assert result.details["rise"] >= scenario.trials.lift_success_height
+        assert result.sim_seconds > scenario.trials.settle_seconds + scenario.trials.hold_seconds

@@ -1,7 +1,9 @@
 """One pick trial in physics: observe, segment, sample task-agnostic grasps, plan, grasp, lift, hold.
 
 Each stage ends in a recorded outcome; nothing a trial meets (no segment, zero grasps, IK infeasible, a dropped
-object) raises. The trial drives the station through a CommandSource between simulation segments.
+object) raises. The trial drives the station through a CommandSource between simulation segments. The motion
+speeds, the grip timing and the checks on what the hand felt are shared with fg_drake.systems.planner, which runs
+the same grasp as a state machine inside the simulation.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ from pydrake.geometry import Meshcat
 from pydrake.math import RigidTransform
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
+from pydrake.trajectories import PiecewisePolynomial
 
 from fg_drake.grasping.candidates import GraspCandidate
 from fg_drake.grasping.gripper import MAX_OPENING
@@ -36,7 +39,11 @@ from fg_drake.systems.command_source import CommandSource, GripperStep
 from fg_drake.trials.records import TrialRecord
 from fg_drake.viz.trial_view import show_chosen, show_perception
 
+TRANSFER_SPEED_SCALE = 1.0  # fraction of the velocity scale for free-space moves
 APPROACH_SPEED_SCALE = 0.25  # fraction of the velocity scale for the last 10 cm into the grasp
+LIFT_SPEED_SCALE = 0.5
+SETTLE_SECONDS = 0.2  # s the arm is given after a trajectory ends before the next stage
+CLOSE_MARGIN_SECONDS = 0.3  # s beyond the time the fingers need to close fully
 MIN_HELD_WIDTH = 0.002  # m: a closed gap below this means the fingers met nothing
 MAX_APPROACH_SHIFT = 0.02  # m the object may move while the open hand reaches the grasp pose
 MAX_APPROACH_TILT_DEG = 15.0
@@ -94,15 +101,29 @@ def draw_scene(setup: TrialSetup, rng: np.random.Generator) -> tuple[list[SceneO
     return objects, draw_poses(objects, configs, rng, scenario.workspace.table_z)
 
 
+CommandMaker = Callable[[DiagramBuilder, Station], CommandSource]
+
+
 def build_sim(
-    setup: TrialSetup, objects: list[SceneObject], poses: list[RigidTransform], meshcat: Meshcat | None = None
+    setup: TrialSetup,
+    objects: list[SceneObject],
+    poses: list[RigidTransform],
+    meshcat: Meshcat | None = None,
+    make_commands: CommandMaker | None = None,
 ) -> Sim:
-    """Station + CommandSource in a simulator, the arm at the observation pose, the gripper open."""
+    """Station + a command system in a simulator, the arm at the observation pose, the gripper open.
+
+    ``make_commands`` adds the system that commands the station (and whatever feeds it) to the builder; the
+    default is a plain CommandSource the trial drives. Its three command outputs are wired here.
+    """
     scenario = setup.scenario
     station = build_station(scenario, objects, poses, meshcat)
     builder = DiagramBuilder()
     builder.AddSystem(station.diagram)
-    commands = builder.AddNamedSystem("commands", CommandSource(setup.q_observe))
+    if make_commands is None:
+        commands = builder.AddNamedSystem("commands", CommandSource(setup.q_observe))
+    else:
+        commands = make_commands(builder, station)
     builder.Connect(commands.GetOutputPort("arm_desired_state"), station.diagram.GetInputPort("arm.desired_state"))
     builder.Connect(commands.GetOutputPort("gripper_width"), station.diagram.GetInputPort("gripper.command_width"))
     builder.Connect(commands.GetOutputPort("gripper_force"), station.diagram.GetInputPort("gripper.command_force"))
@@ -174,14 +195,19 @@ class GraspPlan:
 
 
 def plan_grasp(
-    setup: TrialSetup, candidate: GraspCandidate, planning: PlanningModel | None = None
+    setup: TrialSetup,
+    candidate: GraspCandidate,
+    planning: PlanningModel | None = None,
+    q_start: np.ndarray | None = None,
 ) -> tuple[GraspPlan | None, str]:
-    """IK for pre-grasp, straight-line approach and lift, and a collision-free transfer from the observation pose.
+    """IK for pre-grasp, straight-line approach and lift, and a collision-free transfer from ``q_start`` (the
+    observation pose unless given).
 
     ``planning`` is the planner's model with the perceived obstacles (see :func:`planning_with_obstacles`); the
     straight approach and lift ignore obstacles, since they end at or start from the object itself.
     """
     planning = planning or setup.planning
+    q_start = setup.q_observe if q_start is None else np.asarray(q_start, dtype=float)
     config = setup.scenario.planning
     X_WG = RigidTransform(candidate.X_WG)
     X_WPre = X_WG @ RigidTransform([0.0, 0.0, -config.pregrasp_distance])
@@ -189,7 +215,7 @@ def plan_grasp(
         "position_tolerance": config.position_tolerance,
         "orientation_tolerance": np.deg2rad(config.orientation_tolerance_deg),
     }
-    q_pre = solve_grasp_frame_ik(planning, X_WPre, setup.q_observe, min_distance=config.min_distance, **tolerances)
+    q_pre = solve_grasp_frame_ik(planning, X_WPre, q_start, min_distance=config.min_distance, **tolerances)
     if q_pre is None:
         return None, "no collision-free IK solution for the pre-grasp pose"
     X_WPre = planning.X_WG(q_pre)  # the flip IK chose fixes the orientation of everything after it
@@ -201,54 +227,81 @@ def plan_grasp(
     lift = straight_line_ik(planning, X_WG, X_WLift, approach[-1], **tolerances)
     if lift is None:
         return None, "no IK solution along the lift"
-    transfer = plan_transfer(planning, setup.q_observe, q_pre, config.min_distance)
+    transfer = plan_transfer(planning, q_start, q_pre, config.min_distance)
     if transfer is None:
         return None, "no collision-free path from the observation pose to the pre-grasp"
     return GraspPlan(candidate, transfer, approach, lift), ""
 
 
-def planning_with_obstacles(setup: TrialSetup, perception: Perception) -> PlanningModel:
-    """The planner's model plus one box per perceived object, so transfers go around them."""
-    boxes = obstacle_boxes(perception.segments, perception.camera_position, setup.scenario.workspace.table_z)
+def planning_with_obstacles(
+    setup: TrialSetup, segments: list[Segment], camera_position: np.ndarray
+) -> PlanningModel:
+    """The planner's model plus one box per perceived object segment, so transfers go around them."""
+    boxes = obstacle_boxes(segments, camera_position, setup.scenario.workspace.table_z)
     return build_planning_model(setup.scenario, boxes)
 
 
-def move_arm(sim: Sim, setup: TrialSetup, waypoints: list[np.ndarray], speed: float, settle: float = 0.2) -> None:
-    start = sim.context.get_time()
-    trajectory = timed_path(setup.planning, waypoints, setup.scenario.robot.velocity_scale * speed, start)
+def arm_trajectory(setup: TrialSetup, waypoints: list[np.ndarray], speed: float, start: float) -> PiecewisePolynomial:
+    """The timed joint trajectory through ``waypoints`` from ``start`` at ``speed`` times the velocity scale."""
+    return timed_path(setup.planning, waypoints, setup.scenario.robot.velocity_scale * speed, start)
+
+
+def close_seconds(setup: TrialSetup) -> float:
+    """How long the fingers are given to close from fully open at the scenario's closing speed."""
+    return MAX_OPENING / setup.scenario.robot.close_speed + CLOSE_MARGIN_SECONDS
+
+
+def approach_disturbance(X_WO_start: RigidTransform, X_WO_now: RigidTransform) -> tuple[str, dict]:
+    """Why the approach counts as having pushed the object ('' if it did not), and by how much."""
+    shift = float(np.linalg.norm(X_WO_now.translation() - X_WO_start.translation()))
+    tilt = float(np.rad2deg(np.arccos(np.clip(X_WO_start.rotation().col(2) @ X_WO_now.rotation().col(2), -1, 1))))
+    if shift > MAX_APPROACH_SHIFT or tilt > MAX_APPROACH_TILT_DEG:
+        details = {"approach_shift": shift, "approach_tilt_deg": tilt}
+        return f"the approach pushed the object ({100 * shift:.1f} cm, {tilt:.0f} deg)", details
+    return "", {}
+
+
+def grip_failure(closed_width: float) -> str:
+    """Why a closed grip holds nothing ('' if the fingers stopped on something)."""
+    return "the fingers closed on nothing" if closed_width < MIN_HELD_WIDTH else ""
+
+
+def hold_outcome(setup: TrialSetup, closed_width: float, held_width: float, rise: float) -> tuple[bool, str, dict]:
+    """The end of a grasp: the object rose by ``trials.lift_success_height`` and is still between the fingers."""
+    details = {"closed_width": closed_width, "held_width": held_width, "rise": rise}
+    if rise < setup.scenario.trials.lift_success_height:
+        return False, f"object not lifted (rose {100 * rise:.1f} cm)", details
+    if held_width < MIN_HELD_WIDTH:
+        return False, "object dropped during the hold", details
+    return True, "", details
+
+
+def move_arm(
+    sim: Sim, setup: TrialSetup, waypoints: list[np.ndarray], speed: float, settle: float = SETTLE_SECONDS
+) -> None:
+    trajectory = arm_trajectory(setup, waypoints, speed, sim.context.get_time())
     sim.commands.set_arm_trajectory(sim.context, trajectory)
     sim.simulator.AdvanceTo(trajectory.end_time() + settle)
 
 
 def execute(sim: Sim, setup: TrialSetup, plan: GraspPlan, target_name: str) -> tuple[bool, str, dict]:
     """Approach, close, lift and hold; success when the object rose and is still between the fingers."""
-    robot, trials = setup.scenario.robot, setup.scenario.trials
     X_WO_start = sim.body_pose(target_name)
-    z_start = X_WO_start.translation()[2]
-    move_arm(sim, setup, plan.to_pregrasp, 1.0)
+    move_arm(sim, setup, plan.to_pregrasp, TRANSFER_SPEED_SCALE)
     move_arm(sim, setup, plan.approach, APPROACH_SPEED_SCALE)
-    X_WO_now = sim.body_pose(target_name)
-    shift = float(np.linalg.norm(X_WO_now.translation() - X_WO_start.translation()))
-    tilt = float(np.rad2deg(np.arccos(np.clip(X_WO_start.rotation().col(2) @ X_WO_now.rotation().col(2), -1, 1))))
-    if shift > MAX_APPROACH_SHIFT or tilt > MAX_APPROACH_TILT_DEG:
-        details = {"approach_shift": shift, "approach_tilt_deg": tilt}
-        return False, f"the approach pushed the object ({100 * shift:.1f} cm, {tilt:.0f} deg)", details
+    pushed, details = approach_disturbance(X_WO_start, sim.body_pose(target_name))
+    if pushed:
+        return False, pushed, details
     now = sim.context.get_time()
-    sim.commands.set_gripper_steps(sim.context, [GripperStep(now, 0.0, robot.grip_force)])
-    sim.advance(MAX_OPENING / robot.close_speed + 0.3)
+    sim.commands.set_gripper_steps(sim.context, [GripperStep(now, 0.0, setup.scenario.robot.grip_force)])
+    sim.advance(close_seconds(setup))
     closed_width = float(sim.output("gripper.measured_width")[0])
-    if closed_width < MIN_HELD_WIDTH:
-        return False, "the fingers closed on nothing", {"closed_width": closed_width}
-    move_arm(sim, setup, plan.lift, 0.5)
-    sim.advance(trials.hold_seconds)
-    rise = sim.body_pose(target_name).translation()[2] - z_start
-    held_width = float(sim.output("gripper.measured_width")[0])
-    details = {"closed_width": closed_width, "held_width": held_width, "rise": rise}
-    if rise < trials.lift_success_height:
-        return False, f"object not lifted (rose {100 * rise:.1f} cm)", details
-    if held_width < MIN_HELD_WIDTH:
-        return False, "object dropped during the hold", details
-    return True, "", details
+    if grip_failure(closed_width):
+        return False, grip_failure(closed_width), {"closed_width": closed_width}
+    move_arm(sim, setup, plan.lift, LIFT_SPEED_SCALE)
+    sim.advance(setup.scenario.trials.hold_seconds)
+    rise = sim.body_pose(target_name).translation()[2] - X_WO_start.translation()[2]
+    return hold_outcome(setup, closed_width, float(sim.output("gripper.measured_width")[0]), rise)
 
 
 def run_pick_trial(setup: TrialSetup, index: int, meshcat: Meshcat | None = None) -> TrialRecord:
@@ -276,7 +329,7 @@ def run_pick_trial(setup: TrialSetup, index: int, meshcat: Meshcat | None = None
         return finish_record(record, sim, wall_start)
 
     t0 = time.perf_counter()
-    planning = planning_with_obstacles(setup, perception)
+    planning = planning_with_obstacles(setup, perception.segments, perception.camera_position)
     plan, reasons = None, []
     for candidate in candidates[: scenario.planning.max_grasp_attempts]:
         plan, reason = plan_grasp(setup, candidate, planning)

@@ -1,8 +1,9 @@
 """One task-oriented grasping (TOG) trial in physics: hear an instruction, find the object, grasp it for the task.
 
 The seed (random_seed, trial index) draws the target (class, instance), the task, the instruction template,
-the distractors and the placement; the trial then settles the scene, runs the FoundationGraspSystem on the
-wrist view and records four stages:
+the distractors and the placement; the trial then runs one simulation in which the FoundationGraspSystem feeds a
+Planner state machine (fg_drake.systems.planner) that commands the station, while a referee (a Simulator
+monitor) scores four stages against ground truth as the Planner reaches them and stops at the first failure:
 
 - grounding: the segment the system chose is an object of the named class (the label image says so);
 - perception: the top-ranked grasp is task-compatible by ground truth (fg_drake.grasping.ground_truth); for an
@@ -23,8 +24,12 @@ from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
+from pydrake.common.value import AbstractValue
 from pydrake.geometry import Meshcat
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
+from pydrake.systems.analysis import SimulatorStatus
+from pydrake.systems.framework import DiagramBuilder, EventStatus
+from pydrake.systems.primitives import ConstantValueSource, ZeroOrderHold
 
 from fg_drake.errors import FgDrakeError, ScenarioError
 from fg_drake.grasping.ground_truth import label_grasp, labeler_for
@@ -33,9 +38,8 @@ from fg_drake.learning.baselines import KnownConcepts
 from fg_drake.objects.annotations import compatible_tasks, task_rule
 from fg_drake.objects.catalog import instances_per_class, list_classes
 from fg_drake.perception.grounding import ClipFeatures, segment_owner
-from fg_drake.planning.motion import plan_transfer
-from fg_drake.planning.observe import solve_observe_pose
 from fg_drake.scenario import ObjectConfig, PlacementConfig
+from fg_drake.station.build import Station
 from fg_drake.station.cameras import image_array
 from fg_drake.station.scene_objects import SceneObject, scene_object
 from fg_drake.systems.foundationgrasp_system import (
@@ -44,7 +48,16 @@ from fg_drake.systems.foundationgrasp_system import (
     RankedGrasps,
     SceneTruth,
 )
-from fg_drake.trials.pick import Sim, TrialSetup, build_sim, execute, finish_record, move_arm, plan_grasp
+from fg_drake.systems.planner import PERIOD, TERMINAL, Mode, Planner, PlannerState
+from fg_drake.trials.pick import (
+    CommandMaker,
+    Sim,
+    TrialSetup,
+    approach_disturbance,
+    build_sim,
+    finish_record,
+    hold_outcome,
+)
 from fg_drake.trials.records import REJECTED, TrialRecord
 from fg_drake.trials.tog_config import TogConfig, checkpoint_path
 from fg_drake.vocabulary import TASKS, slug
@@ -56,6 +69,7 @@ OVERLAP = {"light": 0.0, "medium": 0.15, "heavy": 0.45}
 PLACEMENT_GAP = 0.01  # m between footprints in light clutter
 PLACEMENT_TRIES = 200
 DROP_GAP = 0.005  # m above the top of the objects an overlapping one is dropped from
+MAX_TRIAL_SECONDS = 120.0  # s of simulated time after the settle a trial may take before it counts as stuck
 
 
 @dc.dataclass
@@ -199,32 +213,6 @@ def clutter_poses(objects: list[SceneObject], configs: list[ObjectConfig], level
     return poses
 
 
-def _perceive(sim: Sim, system: FoundationGraspSystem, context, text: str) -> RankedGrasps:
-    """Feed the station's current wrist images into the system and evaluate it (once: the cache holds it)."""
-    context.SetTime(sim.context.get_time())
-    for port in ("color", "depth", "label", "pose"):
-        target = "camera_pose" if port == "pose" else port
-        system.GetInputPort(target).FixValue(context, sim.output(f"wrist.{port}"))
-    system.GetInputPort("instruction").FixValue(context, text)
-    return system.GetOutputPort("ranked_grasps").Eval(context)
-
-
-def _look_again(sim: Sim, setup: TrialSetup, system, context, text: str, config: TogConfig) -> RankedGrasps | None:
-    """Move to the second viewpoint, perceive, come back; None when the arm cannot get there."""
-    scenario = dc.replace(setup.scenario, robot=dc.replace(setup.scenario.robot, observe_eye=list(config.second_eye)))
-    try:
-        q_second = solve_observe_pose(setup.planning, scenario, scenario.cameras["wrist"])
-    except FgDrakeError:
-        return None
-    there = plan_transfer(setup.planning, setup.q_observe, q_second, setup.scenario.planning.min_distance)
-    if there is None:
-        return None
-    move_arm(sim, setup, there, 1.0)
-    result = _perceive(sim, system, context, text)
-    move_arm(sim, setup, there[::-1], 1.0)
-    return result
-
-
 def _still_on_parts(sim: Sim, setup: TrialSetup, obj: SceneObject, width: float, task: str) -> tuple[bool, str]:
     """After the hold: the pads, re-closed on the object where the hand now is, touch only parts to hold."""
     plant = sim.station.plant
@@ -242,20 +230,168 @@ def _still_on_parts(sim: Sim, setup: TrialSetup, obj: SceneObject, width: float,
 
 @dc.dataclass
 class _View:
-    """What the wrist camera showed when the system perceived (for the failure snapshot)."""
+    """What the wrist camera showed when the system first perceived (for the failure snapshot)."""
 
     rgb: np.ndarray
     X_WB: RigidTransform
     ranked: RankedGrasps
 
 
-def _view(sim: Sim, ranked: RankedGrasps) -> _View:
-    return _View(image_array(sim.output("wrist.color")), sim.output("wrist.pose"), ranked)
+class _Referee:
+    """The trial's judge, a Simulator monitor: it watches the Planner's state and scores each stage against
+    ground truth as the Planner reaches it (label image, body poses, annotations: what the Planner never sees),
+    and ends the simulation at the first failed stage or when the Planner is done."""
+
+    def __init__(self, sim: Sim, setup: TrialSetup, planner: Planner, draw: TrialDraw, objects: list[SceneObject],
+                 truth: SceneTruth, record: TrialRecord) -> None:
+        self._sim, self._setup, self._planner, self._draw = sim, setup, planner, draw
+        self._by_name, self._truth, self._record = {o.name: o for o in objects}, truth, record
+        self._last: PlannerState | None = None
+        self._labels: list[np.ndarray] = []  # the label image of each view, rendered when the view was taken
+        self.view: _View | None = None
+        self._owner: str | None = None
+        self._X_WO_start: RigidTransform | None = None
+        self._approach_checked = False
+
+    def __call__(self, context) -> EventStatus:
+        s = self._planner.state(context)
+        if s is self._last:
+            return EventStatus.Succeeded()
+        self._last = s
+        if self.judge(s):
+            return EventStatus.Succeeded()
+        return EventStatus.ReachedTermination(self._planner, "the trial is decided")
+
+    def judge(self, s: PlannerState) -> bool:
+        """Score what the Planner has newly done; False when the trial is decided."""
+        sim, record = self._sim, self._record
+        for view in s.views[len(self._labels):]:
+            self._labels.append(np.array(sim.output("wrist.label").data, copy=True))
+            if self.view is None:
+                self.view = _View(image_array(sim.output("wrist.color")), sim.output("wrist.pose"), view.ranked)
+        if s.outcome("perception") is None:
+            return True
+        if "perception" not in record.stages and not self._perception(s):
+            return False
+        if s.outcome("planning") is None:
+            return True
+        if "planning" not in record.stages and not self._planning(s):
+            return False
+        if self._X_WO_start is None:  # the transfer starts in the update that found the plan
+            self._X_WO_start = sim.body_pose(self._owner)
+        if s.mode in (Mode.TRANSFER, Mode.APPROACH):
+            return True
+        candidate = s.plan.candidate
+        if not self._approach_checked:
+            self._approach_checked = True
+            pushed, details = approach_disturbance(self._X_WO_start, sim.body_pose(self._owner))
+            if pushed:
+                return self._acted(s, False, pushed, details)
+        if s.mode not in TERMINAL:
+            return True
+        acted = s.outcome("action")
+        if s.held_width is None:  # the grip closed on nothing
+            return self._acted(s, False, acted.reason, {"closed_width": s.closed_width})
+        rise = sim.body_pose(self._owner).translation()[2] - self._X_WO_start.translation()[2]
+        ok, why, details = hold_outcome(self._setup, s.closed_width, s.held_width, rise)
+        if ok:
+            ok, why = _still_on_parts(sim, self._setup, self._by_name[self._owner], candidate.width, self._draw.task)
+        return self._acted(s, ok, why, details)
+
+    def _perception(self, s: PlannerState) -> bool:
+        """Grounding and perception, scored on the Planner's last view; True when both passed."""
+        sim, record, draw, truth = self._sim, self._record, self._draw, self._truth
+        ranked = s.views[-1].ranked
+        self.view = dc.replace(self.view, ranked=ranked)
+        record.details.update(views=len(s.views), timings=dict(ranked.timings), candidates=len(ranked.candidates))
+        seconds = sum(ranked.timings.values())
+        target = ranked.target
+        owner = segment_owner(target, self._labels[-1], truth.label_to_object) if target else None
+        grounded = owner is not None and self._by_name[owner].class_name == draw.class_name
+        reason = ranked.reason if target is None else f"chose {owner or 'no object'} for a {draw.class_name}"
+        if not record.record("grounding", grounded, "" if grounded else reason, ranked.timings.get("grounding", 0.0)):
+            return False
+        self._owner = owner
+        if not draw.compatible:
+            why = REJECTED if ranked.reject else (
+                f"did not reject: a {draw.class_name} is not used to {draw.task}"
+                + (f" (best score {ranked.scores[0]:.2f})" if len(ranked.scores) else f" ({ranked.reason})"))
+            record.record("perception", ranked.reject, why, seconds)
+            return False
+        if ranked.reject or not ranked.candidates:
+            return record.record("perception", False, ranked.reason, seconds)
+        best = ranked.candidates[0]
+        X_OG = (sim.body_pose(owner).inverse() @ RigidTransform(best.X_WG)).GetAsMatrix4()
+        label = label_grasp(self._by_name[owner].annotated, X_OG, best.width, draw.task)
+        record.details.update(top_score=round(float(ranked.scores[0]), 4), top_parts=sorted(label.touched_parts))
+        return record.record("perception", label.positive, "" if label.positive else label.reason, seconds)
+
+    def _planning(self, s: PlannerState) -> bool:
+        """The Planner's planning outcome as it is (no ground truth needed); True when a plan was found."""
+        planned, record = s.outcome("planning"), self._record
+        record.details["planning_attempts"] = s.attempts
+        if not record.record("planning", planned.passed, planned.reason, planned.seconds):
+            return False
+        candidate = s.plan.candidate
+        record.chosen_grasp = {"X_WG": np.round(candidate.X_WG, 5).tolist(), "width": round(candidate.width, 5),
+                               "score": round(float(s.views[-1].ranked.scores[s.chosen_rank]), 4),
+                               "rank": s.chosen_rank}
+        return True
+
+    def _acted(self, s: PlannerState, ok: bool, why: str, details: dict) -> bool:
+        self._record.details.update({k: round(float(v), 5) for k, v in details.items()})
+        self._record.record("action", ok, why, time.perf_counter() - s.action_wall_start)
+        return False
+
+    def unfinished(self) -> None:
+        """The simulation ran out before the Planner finished: the stage it was in fails, saying so."""
+        s, record = self._last, self._record
+        stage = next(name for name in ("grounding", "perception", "planning", "action") if name not in record.stages)
+        mode = s.mode.value if s is not None else "not started"
+        record.record(stage, False, f"the planner was still in mode '{mode}' after {MAX_TRIAL_SECONDS:.0f} s")
+
+
+def _scene_truth(station: Station, objects: list[SceneObject]) -> SceneTruth:
+    return SceneTruth({label: name for name, labels in station.object_labels.items() for label in labels},
+                      {o.name: o.class_name for o in objects})
+
+
+def _make_commands(setup: TrialSetup, objects: list[SceneObject], draw: TrialDraw, resources: TogResources,
+                   seed: int) -> CommandMaker:
+    """Wire FoundationGraspSystem (wrist images + the instruction) into a Planner that commands the station."""
+    scenario, config = setup.scenario, tog_config(setup)
+
+    def make(builder: DiagramBuilder, station: Station) -> Planner:
+        truth = _scene_truth(station, objects)
+        system = builder.AddNamedSystem("foundationgrasp", FoundationGraspSystem(
+            scenario.cameras["wrist"], scenario.workspace, setup.sampler, resources.scorer, config, truth,
+            resources.clip, seed=seed))
+        for port in ("color", "depth", "label", "pose"):
+            builder.Connect(station.diagram.GetOutputPort(f"wrist.{port}"),
+                            system.GetInputPort("camera_pose" if port == "pose" else port))
+        text = builder.AddNamedSystem("instruction", ConstantValueSource(AbstractValue.Make(draw.instruction)))
+        builder.Connect(text.get_output_port(), system.GetInputPort("instruction"))
+        threshold = config.reject_threshold if resources.scorer is not None else -np.inf
+        planner = builder.AddNamedSystem("planner", Planner(
+            setup, threshold, config.second_eye if config.second_view else None))
+        builder.Connect(system.GetOutputPort("ranked_grasps"), planner.GetInputPort("ranked_grasps"))
+        builder.Connect(station.diagram.GetOutputPort("arm.state"), planner.GetInputPort("arm_state"))
+        builder.Connect(station.diagram.GetOutputPort("wrist.pose"), planner.GetInputPort("camera_pose"))
+        # Sampled like a real gripper's report; it also keeps the loop command -> width -> planner discrete.
+        width = builder.AddNamedSystem("gripper_width_sample", ZeroOrderHold(PERIOD, 1))
+        builder.Connect(station.diagram.GetOutputPort("gripper.measured_width"), width.get_input_port())
+        builder.Connect(width.get_output_port(), planner.GetInputPort("gripper_width"))
+        return planner
+
+    return make
 
 
 def run_tog_trial(setup: TrialSetup, index: int, meshcat: Meshcat | None = None,
                   resources: TogResources | None = None) -> TrialRecord:
-    """Run TOG trial ``index`` of the scenario (its ``tog`` section says what to draw and how to perceive)."""
+    """Run TOG trial ``index`` of the scenario (its ``tog`` section says what to draw and how to perceive).
+
+    The whole trial is one simulation: FoundationGraspSystem feeds a Planner that commands the station, and a
+    referee scores the stages as the Planner reaches them."""
     scenario, config = setup.scenario, tog_config(setup)
     resources = resources or tog_resources(setup)
     wall_start = time.perf_counter()
@@ -271,71 +407,14 @@ def run_tog_trial(setup: TrialSetup, index: int, meshcat: Meshcat | None = None,
     poses = clutter_poses(objects, configs, config.clutter, rng, scenario.workspace.table_z)
     record.details["left_out"] = [o.class_name for o, X in zip(objects, poses) if X is None]
     objects, poses = [o for o, X in zip(objects, poses) if X is not None], [X for X in poses if X is not None]
-    sim = build_sim(setup, objects, poses, meshcat)
-    sim.advance(scenario.trials.settle_seconds)
-
-    by_name = {o.name: o for o in objects}
-    truth = SceneTruth({label: name for name, labels in sim.station.object_labels.items() for label in labels},
-                       {o.name: o.class_name for o in objects})
-    system = FoundationGraspSystem(scenario.cameras["wrist"], scenario.workspace, setup.sampler, resources.scorer,
-                                   config, truth, resources.clip, seed=int(rng.integers(1 << 31)))
-    context = system.CreateDefaultContext()
-    ranked = _perceive(sim, system, context, draw.instruction)
-    views, view = 1, _view(sim, ranked)
-    if config.second_view and not ranked.reject and not ranked.candidates:
-        again = _look_again(sim, setup, system, context, draw.instruction, config)
-        if again is not None:
-            ranked, views, view = again, 2, _View(view.rgb, view.X_WB, again)
-    record.details.update(views=views, timings=dict(ranked.timings), candidates=len(ranked.candidates))
-    seconds = sum(ranked.timings.values())
-
-    target = ranked.target
-    owner = segment_owner(target, sim.output("wrist.label").data, truth.label_to_object) if target else None
-    grounded = owner is not None and by_name[owner].class_name == draw.class_name
-    reason = ranked.reason if target is None else f"chose {owner or 'no object'} for a {draw.class_name}"
-    if not record.record("grounding", grounded, "" if grounded else reason, ranked.timings.get("grounding", 0.0)):
-        return _done(record, sim, wall_start, setup, view)
-    obj = by_name[owner]
-
-    if not draw.compatible:
-        why = REJECTED if ranked.reject else (
-            f"did not reject: a {draw.class_name} is not used to {draw.task}"
-            + (f" (best score {ranked.scores[0]:.2f})" if len(ranked.scores) else f" ({ranked.reason})"))
-        record.record("perception", ranked.reject, why, seconds)
-        return _done(record, sim, wall_start, setup, view)
-    if ranked.reject or not ranked.candidates:
-        record.record("perception", False, ranked.reason, seconds)
-        return _done(record, sim, wall_start, setup, view)
-    best = ranked.candidates[0]
-    X_OG = (sim.body_pose(owner).inverse() @ RigidTransform(best.X_WG)).GetAsMatrix4()
-    label = label_grasp(obj.annotated, X_OG, best.width, draw.task)
-    record.details.update(top_score=round(float(ranked.scores[0]), 4), top_parts=sorted(label.touched_parts))
-    if not record.record("perception", label.positive, "" if label.positive else label.reason, seconds):
-        return _done(record, sim, wall_start, setup, view)
-
-    t0 = time.perf_counter()
-    threshold = config.reject_threshold if resources.scorer is not None else -np.inf
-    options = [c for c, s in zip(ranked.candidates, ranked.scores) if s >= threshold]
-    plan, reasons = None, []
-    for candidate in options[: scenario.planning.max_grasp_attempts]:
-        plan, why = plan_grasp(setup, candidate)
-        if plan is not None:
-            break
-        reasons.append(why)
-    record.details["planning_attempts"] = len(reasons) + int(plan is not None)
-    if not record.record("planning", plan is not None, "; ".join(dict.fromkeys(reasons)), time.perf_counter() - t0):
-        return _done(record, sim, wall_start, setup, view)
-    rank = next(i for i, c in enumerate(ranked.candidates) if c is plan.candidate)
-    record.chosen_grasp = {"X_WG": np.round(plan.candidate.X_WG, 5).tolist(), "width": round(plan.candidate.width, 5),
-                           "score": round(float(ranked.scores[rank]), 4), "rank": rank}
-
-    t0 = time.perf_counter()
-    ok, why, details = execute(sim, setup, plan, owner)
-    record.details.update({k: round(float(v), 5) for k, v in details.items()})
-    if ok:
-        ok, why = _still_on_parts(sim, setup, obj, plan.candidate.width, draw.task)
-    record.record("action", ok, why, time.perf_counter() - t0)
-    return _done(record, sim, wall_start, setup, view)
+    sim = build_sim(setup, objects, poses, meshcat,
+                    _make_commands(setup, objects, draw, resources, int(rng.integers(1 << 31))))
+    referee = _Referee(sim, setup, sim.commands, draw, objects, _scene_truth(sim.station, objects), record)
+    sim.simulator.set_monitor(referee)
+    status = sim.simulator.AdvanceTo(scenario.trials.settle_seconds + MAX_TRIAL_SECONDS)
+    if status.reason() != SimulatorStatus.ReturnReason.kReachedTerminationCondition:
+        referee.unfinished()
+    return _done(record, sim, wall_start, setup, referee.view)
 
 
 def _done(record: TrialRecord, sim: Sim, wall_start: float, setup: TrialSetup, view: _View) -> TrialRecord:
