@@ -10,6 +10,7 @@ the tasks with beans or scrubbing contact take 5-20 s each and are marked slow.
 from __future__ import annotations
 
 import dataclasses as dc
+import re
 from pathlib import Path
 
 import numpy as np
@@ -120,6 +121,68 @@ def test_scene_places_beans_inside_the_pot(tmp_path: Path):
     assert np.all(np.hypot(p_R[:, 0], p_R[:, 1]) < scene.container.inner_radius)
     assert np.all(p_R[:, 2] > scene.container.floor)
     assert [o.name for o in scene.scene_objects()][:2] == ["tool", "receptacle"]
+
+
+def test_rest_leaves_the_middle_of_a_flat_tool_free(tmp_path: Path):
+    """The two blocks stand under the spoon's ends, their tops at the spoon's underside, the centre of mass
+    between them and nowhere near either (where the best-scored handle grasps are)."""
+    config = ManipulationConfig(task="bean_scooping", tool="wooden spoon", tool_instance=0, receptacle="pot",
+                                stand_height=0.05)
+    scene = build_task_scene(config, np.random.default_rng(0), tmp_path)
+    com_S = scene.X_WS.inverse().multiply(scene.X_WO.multiply(scene.tool_object.combined_mesh().center_mass))
+    sdf = scene.stand.sdf_text
+    blocks = [(float(x), float(z)) for x, z in re.findall(r'<collision name="block_\d"><pose>(\S+) 0 (\S+)', sdf)]
+    assert len(blocks) == 2 and blocks[0][0] * blocks[1][0] < 0
+    assert min(abs(x - com_S[0]) for x, _ in blocks) > 0.08
+    points_W = scene.X_WO.multiply(scene.tool_object.combined_mesh().vertices.T).T
+    underside = points_W[:, 2].min() - scene.X_WS.translation()[2]
+    for _, half_height in blocks:
+        assert underside - 0.001 <= 2 * half_height <= underside + 0.02
+
+
+def _top_grasp(scene, parts: tuple[str, ...]) -> RigidTransform:
+    return RigidTransform(RotationMatrix.MakeXRotation(np.pi),
+                          np.mean([scene.tool_object.parts[p].centroid for p in parts], axis=0))
+
+
+def test_mug_cleaning_scrubs_level_arcs_on_the_wall(tmp_path: Path):
+    """The working face stays pressed on the outer wall at one height while the strokes sweep 3 rad about the
+    mug's axis, the hand level."""
+    config = ManipulationConfig(task="mug_cleaning", tool="scrub brush", tool_instance=0, receptacle="mug")
+    scene = build_task_scene(config, np.random.default_rng(0), tmp_path)
+    X_OG = _top_grasp(scene, ("block",))
+    X_WO = RigidTransform([0, 0, 0.1]) @ scene.X_WO
+    segments = plan_primitive(scene, X_WO, X_OG, scene.X_WR, 100.0)
+    strokes = [X for s in segments if s.name.startswith("stroke") for X in s.X_WG]
+    n_O = scene.tool_object.parts["bristles"].centroid - scene.tool_object.parts["block"].centroid
+    n_O /= np.linalg.norm(n_O)
+    vertices = scene.tool_object.parts["bristles"].vertices
+    face_O = scene.tool_object.parts["bristles"].centroid + n_O * np.max((vertices - vertices.mean(0)) @ n_O)
+    c = scene.container
+    p_R = np.array([scene.X_WR.inverse().multiply((X @ X_OG.inverse()).multiply(face_O)) for X in strokes])
+    np.testing.assert_allclose(np.hypot(p_R[:, 0], p_R[:, 1]), c.inner_radius + 0.006 - 0.008, atol=2e-3)
+    np.testing.assert_allclose(p_R[:, 2], c.floor + c.depth - 0.03, atol=1e-6)
+    angles = np.unwrap(np.arctan2(p_R[:, 1], p_R[:, 0]))
+    assert np.sum(np.abs(np.diff(angles))) > 2.5
+    assert all(abs(X.rotation().matrix()[2, 2]) < 0.05 for X in strokes)
+
+
+@pytest.mark.parametrize("task", ["bean_scooping", "ingredients_mixing"])
+def test_spoon_tasks_turn_the_spoon_for_reach(task, tmp_path: Path):
+    """Scooping slides the bowl away from the robot's base; stirring leans it toward the base, so the hand above
+    the pot points away from it."""
+    config = ManipulationConfig(task=task, tool="wooden spoon", tool_instance=0, receptacle="pot")
+    scene = build_task_scene(config, np.random.default_rng(0), tmp_path)
+    X_OG = _top_grasp(scene, ("handle",))
+    segments = plan_primitive(scene, RigidTransform([0, 0, 0.1]) @ scene.X_WO, X_OG, scene.X_WR, 100.0)
+    X_WG = next(s for s in segments if s.name == "dip").X_WG[-1]
+    X_WO = X_WG @ X_OG.inverse()
+    u = X_WO.rotation() @ (scene.tool_object.parts["bowl"].centroid - scene.tool_object.parts["handle"].centroid)
+    outward = scene.X_WR.translation()[:2] / np.linalg.norm(scene.X_WR.translation()[:2])
+    lean = u[:2] @ outward / np.linalg.norm(u[:2])
+    assert lean > 0.99 if task == "bean_scooping" else lean < -0.99
+    if task == "ingredients_mixing":
+        assert X_WG.rotation().matrix()[:2, 2] @ outward > 0.5
 
 
 # --- scripted good and bad executions -------------------------------------------------------------------------

@@ -83,7 +83,7 @@ class ManipulationConfig:
     yaw_jitter_deg: float = 11.5  # uniform jitter of that yaw per trial
     tool_roll_deg: float = 0.0  # roll about the tool's x axis before the yaw (90 lays a bottle on its side)
     placement_jitter: float = 0.02  # m, uniform jitter of both placements per trial
-    stand_height: float = 0.0  # m; > 0 rests the tool's working part on a block this high, the rest overhanging
+    stand_height: float = 0.0  # m; > 0 rests the tool on two blocks under its ends, its underside this high
     num_beans: int = 20
     bean_radius: float = 0.005
     min_sweep_length: float = 0.10  # cleaning / washing: contact path length on the target surface

@@ -16,11 +16,19 @@ from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.math import RigidTransform, RotationMatrix
 
 from fg_drake.manipulation.config import TASKS
-from fg_drake.manipulation.scenes import NAIL_TOP, PLATE_THICKNESS, RECEIVER_MARKER, TaskScene
+from fg_drake.manipulation.scenes import (
+    NAIL_TOP,
+    PLATE_THICKNESS,
+    RECEIVER_MARKER,
+    WALL,
+    TaskScene,
+)
 
 _Z = np.array([0.0, 0.0, 1.0])
 APPROACH_CLEARANCE = 0.08  # m above the effect point before descending
 PRESS_DEPTH = 0.008  # m the working part is pushed into a surface it scrubs (the arm and the grip give way some)
+ROBOT_BASE_W = np.zeros(3)  # the Gen3's base is welded at W's origin (fg_drake.scenario's default directives)
+MUG_STROKE_BELOW_RIM = 0.03  # m: the brush scrubs the mug's outer wall this far below the rim
 
 
 @dc.dataclass
@@ -107,6 +115,12 @@ def _posed(R_WO: RotationMatrix, p_O: np.ndarray, p_W: np.ndarray) -> RigidTrans
     return RigidTransform(R_WO, np.asarray(p_W) - R_WO @ np.asarray(p_O))
 
 
+def _yaw_taking(a: np.ndarray, b: np.ndarray) -> RotationMatrix:
+    """The turn about the vertical that takes the horizontal part of ``a`` onto that of ``b``."""
+    h, d = _horizontal(a), _horizontal(b)
+    return RotationMatrix.MakeZRotation(float(np.arctan2(np.cross(h, d) @ _Z, h @ d)))
+
+
 def plan_primitive(scene: TaskScene, X_WO: RigidTransform, X_OG: RigidTransform, X_WR: RigidTransform | None,
                    hold_force: float) -> list[Segment]:
     """The task's segments, from the held tool's pose ``X_WO`` and the receptacle's pose ``X_WR``."""
@@ -127,7 +141,14 @@ def plan_primitive(scene: TaskScene, X_WO: RigidTransform, X_OG: RigidTransform,
         motion.hold("pour", 1.5)
         motion.rotate_about("untilt", pivot, np.cross(_Z, d), -np.deg2rad(config.pour_tilt_deg), steps=4)
     elif task in ("bean_scooping", "ingredients_mixing"):
+        # Scooping and stirring work in any direction about the pot's axis; the spoon is turned about the vertical
+        # so that the arm reaches out from its base instead of folding back: the scoop slides the bowl away from
+        # the robot (the hand, above the handle, stays on the near side); the stir leans the bowl toward the robot
+        # (the hand, nearly level above the pot, then points away from it).
         u = R_WO @ (work_O - hold_O)  # handle -> bowl
+        outward = X_WR.translation() - ROBOT_BASE_W
+        R_WO = _yaw_taking(u, outward if task == "bean_scooping" else -outward) @ R_WO
+        u = R_WO @ (work_O - hold_O)
         floor = X_WR.translation() + [0, 0, c.floor]
         rim = c.floor + c.depth
         if task == "bean_scooping":
@@ -169,12 +190,15 @@ def plan_primitive(scene: TaskScene, X_WO: RigidTransform, X_OG: RigidTransform,
         motion.move_to("present", _posed(R, hold_O, hand_W - toward * (reach + 0.07)))
         motion.hold("offer", 1.0)
     elif task == "bottle_opening":
-        # Set the bottle back down where it stood (the grasp lifted it), pressed 2 mm into the table, so that the
-        # table's friction holds the body while the hand turns the cap.
-        motion.line("set down", [*X_WO.translation()[:2], scene.X_WO.translation()[2] - 0.002], steps=2, speed=0.3)
+        # Set the bottle back down in its holder (the grasp lifted it inside the sleeve) and upright (twisting about
+        # a tilted axis would wobble it against the walls), then turn the cap counter-clockwise seen from above (a
+        # right-hand thread loosens) while the holder keeps the square base from turning.
+        upright = rotation_taking(R_WO.matrix()[:, 2], _Z) @ R_WO
+        stood = [*scene.X_WS.translation()[:2], scene.X_WO.translation()[2]]
+        motion.line("set down", stood, steps=3, R_WO=upright, speed=0.3)
         axis_point = motion.X_WO.multiply(_centroid(scene, ("cap",)))
         turn = np.deg2rad(config.min_cap_turn_deg + 30.0)
-        motion.rotate_about("twist", axis_point, -_Z, turn, steps=int(np.ceil(turn / np.deg2rad(20))), speed=0.5)
+        motion.rotate_about("twist", axis_point, _Z, turn, steps=int(np.ceil(turn / np.deg2rad(20))), speed=0.5)
         motion.hold("release", 0.3)
     elif task in ("dish_washing", "mug_cleaning"):
         n_O = (work_O - hold_O) / np.linalg.norm(work_O - hold_O)
@@ -189,13 +213,19 @@ def plan_primitive(scene: TaskScene, X_WO: RigidTransform, X_OG: RigidTransform,
                 motion.line(f"stroke {k + 1}", _posed(R, face_O, top + end * s).translation(), steps=6, speed=0.2)
             motion.line("lift", motion.X_WO.translation() + [0, 0, 0.06], steps=1)
         else:
+            # The wall on the tool's side of the mug, scrubbed in arcs about the mug's axis at one height: the hand
+            # stays level and high enough for its palm to clear the table (strokes up and down the wall would take
+            # the palm into it). The side facing the robot's base is out of the Gen3's reach with the hand level.
             d = _horizontal(X_WR.translation() - X_WO.translation())
             R = rotation_taking(R_WO @ n_O, d) @ R_WO
-            wall = X_WR.translation() - d * (c.inner_radius + 0.006 - PRESS_DEPTH)
-            motion.move_to("beside mug", _posed(R, face_O, wall - 0.04 * d + [0, 0, 0.07]))
-            motion.line("touch", _posed(R, face_O, wall + [0, 0, 0.07]).translation(), steps=2, speed=0.2)
-            for k, z in enumerate((0.03, 0.085, 0.03)):
-                motion.line(f"stroke {k + 1}", _posed(R, face_O, wall + [0, 0, z]).translation(), steps=5, speed=0.2)
+            height = c.floor + c.depth - MUG_STROKE_BELOW_RIM
+            wall = X_WR.translation() - d * (c.inner_radius + WALL - PRESS_DEPTH) + [0, 0, height]
+            # Turned over high above the table, then lowered beside the mug.
+            motion.move_to("over mug side", _posed(R, face_O, wall - 0.04 * d + [0, 0, 0.10]))
+            motion.line("beside mug", _posed(R, face_O, wall - 0.04 * d).translation(), steps=3, speed=0.4)
+            motion.line("touch", _posed(R, face_O, wall).translation(), steps=2, speed=0.2)
+            for k, arc in enumerate((0.5, -1.0, 1.0, -0.5)):
+                motion.rotate_about(f"stroke {k + 1}", X_WR.translation(), _Z, arc, steps=5, speed=0.2)
             motion.line("back off", motion.X_WO.translation() - 0.05 * d, steps=1)
     elif task == "ketchup_squeezing":
         R = rotation_taking(R_WO @ (work_O - hold_O), -_Z) @ R_WO

@@ -8,7 +8,8 @@ viscous damping, so the nail slides only when struck and the cap turns only when
 zero desired state, which :func:`hold_joint_friction` fixes. Beans are small spheres, each its own model.
 
 Tools come from the part-annotated catalog (exported with fg_drake.objects.sdf_export) except the two no
-catalog class has: the capped bottle (articulated: body and cap on a revolute joint) and the squeeze bottle.
+catalog class has: the capped bottle (articulated: body and cap on a revolute joint), which stands in a holder
+that keeps its body from turning, and the squeeze bottle.
 """
 
 from __future__ import annotations
@@ -71,7 +72,7 @@ class TaskScene:
     bean_poses: list[RigidTransform]
     marker_R: np.ndarray | None = None  # receiver's hand proxy centre in R
     receptacle_size: np.ndarray | None = None  # bounding box (x, y, z) of the receptacle's collision geometry in R
-    stand: SceneObject | None = None  # the block a flat tool rests on (config.stand_height > 0)
+    stand: SceneObject | None = None  # the block a flat tool rests on (stand_height > 0), or the bottle's holder
     X_WS: RigidTransform | None = None
 
     def receptacle_box(self) -> tuple[RigidTransform, np.ndarray] | None:
@@ -104,19 +105,26 @@ def _inertia(mass: float, size: tuple[float, float, float]) -> str:
             f"<iyy>{iyy:.6g}</iyy><izz>{izz:.6g}</izz><ixy>0</ixy><ixz>0</ixz><iyz>0</iyz></inertia></inertial>")
 
 
-def _proximity() -> str:
-    """Point contact (no hydroelastic representation): robust for thin walls and small beans."""
-    return (f"<drake:proximity_properties><drake:mu_dynamic>{FRICTION}</drake:mu_dynamic>"
+def _proximity(rigid_hydroelastic: bool = False) -> str:
+    """Point contact (no hydroelastic representation): robust for thin walls and small beans. A part the 2F-85
+    grips (the bottle's cap) is rigid hydroelastic instead: against the compliant pads that is a pressure patch
+    as stiff as the pads, where point contact on a light body is soft (the pads sank 7 mm into the cap and held
+    the bottle's neck too)."""
+    hydro = "<drake:rigid_hydroelastic/><drake:mesh_resolution_hint>0.004</drake:mesh_resolution_hint>"
+    return (f"<drake:proximity_properties>{hydro if rigid_hydroelastic else ''}"
+            f"<drake:mu_dynamic>{FRICTION}</drake:mu_dynamic>"
             f"<drake:mu_static>{FRICTION}</drake:mu_static></drake:proximity_properties>")
 
 
-def _shape(name: str, pose: tuple[float, ...], geometry: str, rgba: str, collide: bool = True) -> str:
+def _shape(name: str, pose: tuple[float, ...], geometry: str, rgba: str, collide: bool = True,
+           rigid_hydroelastic: bool = False) -> str:
     p = " ".join(f"{v:.6g}" for v in pose)
     visual = (f'<visual name="{name}_visual"><pose>{p}</pose><geometry>{geometry}</geometry>'
               f"<material><diffuse>{rgba}</diffuse></material></visual>")
     if not collide:
         return visual
-    return visual + f'<collision name="{name}"><pose>{p}</pose><geometry>{geometry}</geometry>{_proximity()}</collision>'
+    return visual + (f'<collision name="{name}"><pose>{p}</pose><geometry>{geometry}</geometry>'
+                     f"{_proximity(rigid_hydroelastic)}</collision>")
 
 
 def _box(x: float, y: float, z: float) -> str:
@@ -200,7 +208,14 @@ def bean_sdf(name: str, radius: float) -> str:
 # --- own tools ------------------------------------------------------------------------------------------------
 
 FOOT = 0.003  # m, radius of the capped bottle's base feet
-_BOTTLE = {"radius": 0.032, "height": 0.15, "neck_radius": 0.013, "neck": 0.03, "cap_radius": 0.018, "cap": 0.022}
+_BOTTLE = {"radius": 0.032, "height": 0.15, "neck_radius": 0.013, "neck": 0.03, "cap_radius": 0.018, "cap": 0.022,
+           "base": 0.066, "base_height": 0.02}
+# The holder the capped bottle stands in: a heavy square sleeve around the bottle's square base. The base turns
+# freely by about 7 deg before its corners meet the walls; from then on the sleeve, held by its weight's friction
+# on the table (about 0.8 N m), takes the cap's joint friction (0.05 N m + damping). The sleeve is taller than the
+# grasp's 10 cm lift (planning.lift_height): the base never leaves it, so setting the bottle back needs no aim (a
+# bottle hanging a few degrees askew in the grip misses a low holder by a centimetre).
+HOLDER_CLEARANCE, HOLDER_WALL, HOLDER_HEIGHT, HOLDER_MASS = 0.004, 0.012, 0.13, 3.0
 
 
 def _cylinder_mesh(radius: float, height: float, z0: float) -> trimesh.Trimesh:
@@ -211,8 +226,11 @@ def _cylinder_mesh(radius: float, height: float, z0: float) -> trimesh.Trimesh:
 
 def capped_bottle_object() -> AnnotatedObject:
     b = _BOTTLE
+    base_top = FOOT + b["base_height"]
+    base = trimesh.creation.box([b["base"], b["base"], base_top])  # the feet included
+    base.apply_translation([0, 0, base_top / 2])
     parts = {
-        "body": _cylinder_mesh(b["radius"], b["height"], 0.0),
+        "body": trimesh.util.concatenate([base, _cylinder_mesh(b["radius"], b["height"] - base_top, base_top)]),
         "neck": _cylinder_mesh(b["neck_radius"], b["neck"], b["height"]),
         "cap": _cylinder_mesh(b["cap_radius"], b["cap"], b["height"] + b["neck"]),
     }
@@ -220,27 +238,46 @@ def capped_bottle_object() -> AnnotatedObject:
 
 
 def capped_bottle_sdf(name: str) -> str:
-    """The bottle (body and neck, 1.2 kg, filled) and its cap on a revolute joint with friction."""
+    """The bottle (a square base, the round body and the neck, 1.2 kg, filled) and its cap on a revolute joint
+    with friction."""
     b = _BOTTLE
-    body = _shape("body", (0, 0, b["height"] / 2, 0, 0, 0), _cylinder(b["radius"], b["height"]), "0.2 0.5 0.3 0.9")
+    base_top = FOOT + b["base_height"]
+    body = _shape("body", (0, 0, (b["height"] + base_top) / 2, 0, 0, 0), _cylinder(b["radius"], b["height"] - base_top),
+                  "0.2 0.5 0.3 0.9")
+    base = _shape("base", (0, 0, b["base_height"] / 2 + FOOT, 0, 0, 0), _box(b["base"], b["base"], b["base_height"]),
+                  "0.2 0.5 0.3 0.9")
     neck_z = b["height"] + b["neck"] / 2
     neck = _shape("neck", (0, 0, neck_z, 0, 0, 0), _cylinder(b["neck_radius"], b["neck"]), "0.2 0.5 0.3 0.9")
     top = b["height"] + b["neck"]
-    cap = _shape("cap", (0, 0, b["cap"] / 2, 0, 0, 0), _cylinder(b["cap_radius"], b["cap"]), "0.9 0.9 0.9 1")
-    # A ring of small feet on the base: several contact points give the table torsional friction on the body
-    # (a flat cylinder end meets the table at one point in point contact, which cannot resist the cap's turn).
+    cap = _shape("cap", (0, 0, b["cap"] / 2, 0, 0, 0), _cylinder(b["cap_radius"], b["cap"]), "0.9 0.9 0.9 1",
+                 rigid_hydroelastic=True)
+    # A foot under each corner of the base: a flat box on the table is one point contact (it rocks); four
+    # points stand it still.
+    corner = b["base"] / 2 - FOOT
     feet = "".join(
-        _shape(f"foot_{k}", (0.9 * b["radius"] * np.cos(a), 0.9 * b["radius"] * np.sin(a), FOOT, 0, 0, 0),
-               f"<sphere><radius>{FOOT}</radius></sphere>", "0.2 0.5 0.3 0.9")
-        for k, a in enumerate(np.linspace(0, 2 * np.pi, 8, endpoint=False))
+        _shape(f"foot_{k}", (sx * corner, sy * corner, FOOT, 0, 0, 0), f"<sphere><radius>{FOOT}</radius></sphere>",
+               "0.2 0.5 0.3 0.9")
+        for k, (sx, sy) in enumerate(((1, 1), (1, -1), (-1, 1), (-1, -1)))
     )
     links = (
-        f'<link name="{name}">{_inertia(1.2, (2 * b["radius"], 2 * b["radius"], b["height"]))}{body}{neck}{feet}'
-        "</link>"
+        f'<link name="{name}">{_inertia(1.2, (2 * b["radius"], 2 * b["radius"], b["height"]))}{body}{base}{neck}'
+        f"{feet}</link>"
         f'<link name="cap"><pose>0 0 {top} 0 0 0</pose>{_inertia(0.01, (0.036, 0.036, b["cap"]))}{cap}</link>'
         + _friction_joint("cap_turn", "revolute", name, "cap", "0 0 0 0 0 0", -1e3, 1e3, CAP_FRICTION, CAP_DAMPING)
     )
     return _model(name, links)
+
+
+def bottle_holder_sdf(name: str) -> str:
+    """Four walls around the capped bottle's square base (no floor: the bottle stands on the table)."""
+    inner = _BOTTLE["base"] + 2 * HOLDER_CLEARANCE
+    c, length, h = (inner + HOLDER_WALL) / 2, inner + 2 * HOLDER_WALL, HOLDER_HEIGHT
+    walls = "".join(
+        _shape(f"wall_{k}", (c * np.cos(a), c * np.sin(a), h / 2, 0, 0, a), _box(HOLDER_WALL, length, h),
+               "0.45 0.35 0.3 1")
+        for k, a in enumerate(np.arange(4) * np.pi / 2)
+    )
+    return _model(name, f'<link name="{name}">{_inertia(HOLDER_MASS, (length, length, h))}{walls}</link>')
 
 
 def squeeze_bottle_object() -> AnnotatedObject:
@@ -311,6 +348,9 @@ def build_task_scene(config: ManipulationConfig, rng: np.random.Generator, cache
     stand, X_WS = None, None
     if config.stand_height > 0:
         stand, X_WS = _stand(config, tool_obj, X_WO, table_z)
+    elif config.tool == CAPPED_BOTTLE:
+        stand = SceneObject("stand", "stand", sdf_text=bottle_holder_sdf("stand"), class_name="bottle holder")
+        X_WS = RigidTransform(R_WO, [*tool_xy, table_z + 0.0005])
     receptacle, X_WR, container, marker, size = None, None, None, None, None
     if spec.receptacle:
         xy = np.asarray(config.receptacle_xy) + jitter()
@@ -347,26 +387,37 @@ def build_task_scene(config: ManipulationConfig, rng: np.random.Generator, cache
                      stand, X_WS)
 
 
-STAND_LENGTH = 0.06  # m along the tool's long axis
+REST_LENGTH, REST_INSET = 0.03, 0.005  # m along the tool's long axis: each block's length, its inset from the end
 
 
 def _stand(config: ManipulationConfig, obj: AnnotatedObject, X_WO: RigidTransform, table_z: float
            ) -> tuple[SceneObject, RigidTransform]:
-    """A heavy block under the tool's centre of mass on the working part's side, so the tool balances on it
-    with the part to hold overhanging: a flat tool (a spoon) can then be grasped from above."""
+    """A rest of two heavy blocks, one under each end of the tool, each as high as the tool's underside above
+    it: the tool lies level with its middle free, so a flat tool (a spoon, a knife) can be grasped from above
+    anywhere between them without a finger meeting a block (a single block under the centre of mass is where
+    the best-scored grasps are, and the fingers knocked the tool off it)."""
     use = TASKS[config.task].tools[config.tool]
-    com = obj.combined_mesh().center_mass
-    work = np.mean([obj.parts[p].centroid for p in use.work], axis=0)
+    mesh = obj.combined_mesh()
+    points = np.asarray(trimesh.sample.sample_surface(mesh, 5000, seed=0)[0])  # dense: the blocks' spans are short
+    vertices = points @ X_WO.rotation().matrix().T  # in the tool's orientation, W-aligned
+    com = X_WO.rotation() @ mesh.center_mass
+    work = X_WO.rotation() @ np.mean([obj.parts[p].centroid for p in use.work], axis=0)
     axis = np.array([work[0] - com[0], work[1] - com[1], 0.0])
     axis /= np.linalg.norm(axis)
-    center_O = com + axis * (STAND_LENGTH / 2 - 0.01)  # the centre of mass 1 cm inside the block's edge
-    width = float(np.ptp(obj.combined_mesh().vertices @ np.cross([0, 0, 1.0], axis))) + 0.01
-    yaw = float(np.arctan2(*(X_WO.rotation() @ axis)[1::-1]))
-    p_W = X_WO.multiply([center_O[0], center_O[1], 0.0])
-    X_WS = RigidTransform(RollPitchYaw(0, 0, yaw), [p_W[0], p_W[1], table_z + 0.0005])
-    h = config.stand_height
-    shape = _shape("stand", (0, 0, h / 2, 0, 0, 0), _box(STAND_LENGTH, width, h), "0.55 0.4 0.3 1")
-    sdf = _model("stand", f'<link name="stand">{_inertia(3.0, (STAND_LENGTH, width, h))}{shape}</link>')
+    along, height = (vertices - com) @ axis, vertices[:, 2] - vertices[:, 2].min()
+    width = float(np.ptp(vertices @ np.cross([0, 0, 1.0], axis))) + 0.01
+    centers = [along.max() - REST_INSET - REST_LENGTH / 2, along.min() + REST_INSET + REST_LENGTH / 2]
+    middle = float(np.mean(centers))
+    blocks = []
+    for k, center in enumerate(centers):
+        under = np.abs(along - center) <= REST_LENGTH / 2
+        h = config.stand_height + float(height[under].min())
+        blocks.append(_shape(f"block_{k}", (center - middle, 0, h / 2, 0, 0, 0), _box(REST_LENGTH, width, h),
+                             "0.55 0.4 0.3 1"))
+    p_W = X_WO.translation() + com + axis * middle
+    X_WS = RigidTransform(RollPitchYaw(0, 0, float(np.arctan2(axis[1], axis[0]))), [p_W[0], p_W[1], table_z + 0.0005])
+    size = (abs(centers[0] - centers[1]) + REST_LENGTH, width, config.stand_height)
+    sdf = _model("stand", f'<link name="stand">{_inertia(3.0, size)}{"".join(blocks)}</link>')
     return SceneObject("stand", "stand", sdf_text=sdf, class_name="stand"), X_WS
 
 

@@ -126,10 +126,10 @@ def plan_segments(
     q, plans = q_start, []
     for segment in segments:
         if segment.free:
-            q_goal = solve_grasp_frame_ik(model, segment.X_WG[-1], q, min_distance=config.min_distance,
-                                          finger_gap=finger_gap, allow_flip=False, **tolerances)
+            seeds = [q, np.asarray(setup.scenario.robot.home_q)]
+            q_goal, why = _clear_ik(model, segment.X_WG[-1], seeds, config.min_distance, tolerances)
             if q_goal is None:
-                return None, f"no collision-free IK solution for '{segment.name}'"
+                return None, f"{why} for '{segment.name}'"
             path = plan_transfer(model, q, q_goal, config.min_distance)
             if path is None:
                 return None, f"no collision-free path to '{segment.name}'"
@@ -146,6 +146,32 @@ def plan_segments(
         plans.append(waypoints)
         q = waypoints[-1]
     return plans, ""
+
+
+def _clear_ik(model: PlanningModel, X_WG: RigidTransform, seeds: list[np.ndarray], min_distance: float,
+              tolerances: dict) -> tuple[np.ndarray | None, str]:
+    """A collision-free arm configuration for X_WG, and why not when there is none.
+
+    Cleared with the fingers open, as plan_transfer checks the path to it (the fingers closed on the tool lie
+    inside that envelope; a goal cleared with them closed failed the path check).
+    The solver is local: each seed is tried in turn (the current configuration, then the home one), and a pose
+    far from the seed (the tool turned over) often needs the unconstrained solution as the seed of the
+    clearance-constrained one, as the solver starts inside an obstacle otherwise.
+    """
+    kwargs = {"finger_gap": None, "allow_flip": False, **tolerances}
+    reachable = False
+    for seed in seeds:
+        q = solve_grasp_frame_ik(model, X_WG, seed, min_distance=min_distance, **kwargs)
+        if q is not None:
+            return q, ""
+        q_free = solve_grasp_frame_ik(model, X_WG, seed, min_distance=None, **kwargs)
+        if q_free is None:
+            continue
+        reachable = True
+        q = solve_grasp_frame_ik(model, X_WG, q_free, min_distance=min_distance, **kwargs)
+        if q is not None:
+            return q, ""
+    return None, "no collision-free IK solution" if reachable else "no IK solution"
 
 
 def run_segments(sim: Sim, setup: TrialSetup, segments: list[Segment], plans: list[list[np.ndarray]]) -> None:

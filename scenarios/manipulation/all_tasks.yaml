@@ -14,14 +14,14 @@ manipulation:
 - task: bean_scooping
   tool: wooden spoon
   receptacle: pot
-  stand_height: 0.05  # the spoon rests on a block, its handle overhanging
+  stand_height: 0.05  # the spoon rests on two blocks under its ends, the handle free between them
 - task: nail_pounding
   tool: hammer
   receptacle: nail block
 - task: knife_handover
   tool: knife
   receptacle: receiver
-  stand_height: 0.05  # the knife rests on a block by its handle, the blade overhanging
+  stand_height: 0.05  # the knife rests on two blocks under its ends, the blade free between them
 - task: bean_pouring
   tool: mug
   receptacle: bowl

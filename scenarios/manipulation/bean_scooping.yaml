@@ -10,4 +10,4 @@ manipulation:
 - task: bean_scooping
   tool: wooden spoon
   receptacle: pot
-  stand_height: 0.05  # the spoon rests on a block, its handle overhanging
+  stand_height: 0.05  # the spoon rests on two blocks under its ends, the handle free between them

@@ -10,4 +10,4 @@ manipulation:
 - task: knife_handover
   tool: knife
   receptacle: receiver
-  stand_height: 0.05  # the knife rests on a block by its handle, the blade overhanging
+  stand_height: 0.05  # the knife rests on two blocks under its ends, the blade free between them
