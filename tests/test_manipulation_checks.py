@@ -55,12 +55,12 @@ def test_every_scenario_loads_and_all_tasks_has_nine():
 @pytest.mark.parametrize(
     "changes, message",
     [
-        (dict(task="bean_pouring", tool="hammer", receptacle="bowl"), "a hammer cannot do bean_pouring"),
-        (dict(task="bean_pouring", tool="mug", receptacle=""), "needs a bowl, none is given"),
-        (dict(task="nail_pounding", tool="hammer", receptacle="plate"), "'plate' does not fit nail_pounding"),
-        (dict(task="bottle_opening", tool="capped bottle", receptacle="bowl"), "needs no receptacle"),
-        (dict(task="juggling", tool="mug", receptacle="bowl"), "'juggling' is not one of"),
-        (dict(task="bean_pouring", tool="mug", receptacle="bowl", squeeze_force=500.0), "squeeze_force"),
+        ({"task": "bean_pouring", "tool": "hammer", "receptacle": "bowl"}, "a hammer cannot do bean_pouring"),
+        ({"task": "bean_pouring", "tool": "mug", "receptacle": ""}, "needs a bowl, none is given"),
+        ({"task": "nail_pounding", "tool": "hammer", "receptacle": "plate"}, "'plate' does not fit nail_pounding"),
+        ({"task": "bottle_opening", "tool": "capped bottle", "receptacle": "bowl"}, "needs no receptacle"),
+        ({"task": "juggling", "tool": "mug", "receptacle": "bowl"}, "'juggling' is not one of"),
+        ({"task": "bean_pouring", "tool": "mug", "receptacle": "bowl", "squeeze_force": 500.0}, "squeeze_force"),
     ],
 )
 def test_bad_config_is_one_clear_error(changes, message):
