@@ -3,7 +3,8 @@
 Run: python benchmarks/bench_sampler.py [--runs 5] [--noise]. The cloud is ray-cast from a wrist-camera-like
 pose 0.5 m above the table looking down at 45 deg; segments come from the geometric segmentation. Per object
 it prints the median wall and CPU time of one sampler call (all candidates, then FPS to N_g), the number of
-collision-free candidates before FPS, and the share of candidates whose hand boxes cut the true meshes
+collision-free candidates before FPS, the share that are edge pinches (top-down pinches of a low object's
+side walls), and the share of candidates whose hand boxes cut the true meshes
 (dense surface samples, hidden sides included: what the single view could not rule out). Goal: >= 100
 collision-free candidates in <= 0.3 s. Nothing here is a test.
 """
@@ -63,7 +64,8 @@ def main() -> None:
 
     sampler = AntipodalSampler()
     print(
-        f"{'segment':>7} {'points':>6} {'wall s':>7} {'cpu s':>6} {'free':>5} {'N_g':>4} {'inferred':>8} {'cut true':>8}  goal"
+        f"{'segment':>7} {'points':>6} {'wall s':>7} {'cpu s':>6} {'free':>5} {'N_g':>4} {'inferred':>8} {'edge':>5} "
+        f"{'cut true':>8}  goal"
     )
     for k, segment in enumerate(segments):
         walls, cpus, counts = [], [], []
@@ -77,6 +79,7 @@ def main() -> None:
             cpus.append(time.process_time() - cpu)
             counts.append(len(candidates))
         inferred = np.mean([c.inferred for c in candidates]) if candidates else 0.0
+        edge = np.mean([c.edge for c in candidates]) if candidates else 0.0
         cut = (
             np.mean([cuts_true_geometry(c.X_WG, c.width, surface) for c in candidates]) if candidates else 0.0
         )
@@ -84,7 +87,7 @@ def main() -> None:
         goal = "met" if count >= GOAL_COUNT and wall_s <= GOAL_SECONDS else "missed"
         print(
             f"{k:>7} {len(segment.points):>6} {wall_s:>7.3f} {statistics.median(cpus):>6.3f} {count:>5} "
-            f"{len(chosen):>4} {inferred:>8.2f} {cut:>8.2f}  {goal}"
+            f"{len(chosen):>4} {inferred:>8.2f} {edge:>5.2f} {cut:>8.2f}  {goal}"
         )
 
 

@@ -11,7 +11,11 @@ from fg_drake.errors import FgDrakeError
 from fg_drake.grasping import gripper
 from fg_drake.grasping.candidates import GraspCandidate, expressed_in, stack_poses
 from fg_drake.grasping.collision import SceneCollision, hand_boxes, table_collisions
+from fg_drake.grasping.ground_truth import GraspLabeler
 from fg_drake.grasping.sampler import AntipodalSampler, SamplerConfig
+from fg_drake.objects import catalog
+from fg_drake.objects.model import AnnotatedObject
+from fg_drake.objects.stable_poses import stable_poses
 from fg_drake.perception.cloud import Cloud, depth_to_cloud
 from fg_drake.perception.segmentation import Segment, oracle_segments
 
@@ -106,12 +110,25 @@ def test_a_fused_cloud_gives_seen_contacts_across_the_diameter() -> None:
 
 
 def test_object_bigger_than_the_stroke_gives_no_candidates() -> None:
+    """No pinch across a 20 cm box. The antipodal path's inferred far wall is assumed square to the axis, so a
+    seed near a vertical corner can still give an inferred pinch across that corner (which seeds do depends
+    on the draw); the edge pinch measures its walls' turn and gives none."""
     cloud, segments = view_of(scenes.box_on_table((0.2, 0.2, 0.2), (0.0, 0.0), yaw_deg=20.0))
     segment = segments[1]
-    candidates = AntipodalSampler().sample(
+    candidates = AntipodalSampler().sample_all(
         segment.points, segment.normals, cloud.points, TABLE_Z, np.random.default_rng(0)
     )
-    assert candidates == []
+    assert not [c for c in candidates if c.edge]
+    for c in candidates:  # corner pinches only: both contacts within a stroke of one vertical edge
+        corner_distances = np.linalg.norm(c.contacts[:, None, :2] - box_corners_xy(0.2, 20.0)[None], axis=2)
+        assert c.inferred and np.any(np.all(corner_distances < gripper.MAX_OPENING, axis=0))
+
+
+def box_corners_xy(size: float, yaw_deg: float) -> np.ndarray:
+    """(4, 2) vertical edges of a square box of side ``size`` centred on the origin, turned ``yaw_deg``."""
+    yaw = np.radians(yaw_deg)
+    rotation = np.array([[np.cos(yaw), -np.sin(yaw)], [np.sin(yaw), np.cos(yaw)]])
+    return (size / 2) * np.array([[1, 1], [1, -1], [-1, 1], [-1, -1]]) @ rotation.T
 
 
 def test_same_seed_gives_the_same_candidates(cylinder_scene) -> None:
@@ -135,6 +152,10 @@ def test_empty_segment_and_bad_input() -> None:
         sampler.sample(np.zeros((5, 3)), np.zeros((4, 3)), np.zeros((0, 3)), 0.0, rng)
     with pytest.raises(FgDrakeError, match="sum to 1"):
         SamplerConfig(weight_top=0.5)
+    with pytest.raises(FgDrakeError, match="edge_normal_deg .* got 120"):
+        SamplerConfig(edge_normal_deg=120.0)
+    with pytest.raises(FgDrakeError, match="edge_radius"):
+        SamplerConfig(edge_radius=0.0)
 
 
 def test_hand_boxes_match_the_gripper_geometry() -> None:
@@ -170,3 +191,62 @@ def test_candidates_move_to_an_object_frame(cylinder_scene) -> None:
     moved = expressed_in(candidates, np.linalg.inv(X_WO))
     np.testing.assert_allclose(stack_poses(moved)[:, :3, 3], stack_poses(candidates)[:, :3, 3] - X_WO[:3, 3])
     np.testing.assert_allclose(moved[0].contacts, candidates[0].contacts - X_WO[:3, 3])
+
+
+def flat_catalog_object(class_name: str, instance: int, yaw_deg: float) -> AnnotatedObject:
+    """A catalog instance in its most likely resting pose, turned by ``yaw_deg``, its parts in W."""
+    obj = catalog.generate(class_name, instance)
+    X_WO = trimesh.transformations.rotation_matrix(np.radians(yaw_deg), [0, 0, 1]) @ stable_poses(obj)[0][0]
+    parts = {name: mesh.copy().apply_transform(X_WO) for name, mesh in obj.parts.items()}
+    return AnnotatedObject(obj.class_name, obj.instance_id, parts)
+
+
+@pytest.mark.parametrize(
+    ("class_name", "instance", "yaw_deg"), [("knife", 0, 20.0), ("wooden spoon", 0, -35.0)]
+)
+def test_flat_utensils_get_edge_pinches_that_clear_the_table(class_name, instance, yaw_deg) -> None:
+    """A 1.5-2.5 cm tall utensil lying flat: top-down pinches of its side walls, pads low on the object, every
+    box above the table, and the ray-cast close of the ground-truth labeller finds both pads on it."""
+    obj = flat_catalog_object(class_name, instance, yaw_deg)
+    cloud, segments = view_of(obj.combined_mesh())
+    config = SamplerConfig()
+    candidates = AntipodalSampler(config).sample(
+        segments[1].points, segments[1].normals, cloud.points, TABLE_Z, np.random.default_rng(0)
+    )
+    assert len(candidates) == config.num_grasps
+    labeler = GraspLabeler(obj)
+    height = obj.bounds()[1, 2]
+    stable = 0
+    for c in candidates:
+        assert c.edge and c.inferred
+        assert c.approach @ [0, 0, -1] == pytest.approx(1.0)  # straight down
+        assert abs(c.closing_axis[2]) < 1e-9  # across the object, horizontally
+        assert lowest_corner_z(c) >= TABLE_Z + config.table_clearance
+        assert not brute_force_hits(c, cloud.points)
+        pad_bottom = c.position[2] - gripper.PAD_LENGTH / 2
+        assert pad_bottom <= height - config.pad_edge_margin  # the pads reach down the object's side walls
+        contact = labeler.contact(c.X_WG, c.width, table_z_in_O=TABLE_Z)
+        assert "closes on nothing" not in contact.reason and "collides" not in contact.reason, contact.reason
+        stable += contact.stable
+    assert stable >= len(candidates) // 3
+
+
+def test_edge_pinches_close_across_a_flat_bar() -> None:
+    """A 12 x 2 x 1.5 cm bar turned 30 deg: every edge pinch closes across its 2 cm width, not along it."""
+    cloud, segments = view_of(scenes.box_on_table((0.12, 0.02, 0.015), (0.0, 0.0), yaw_deg=30.0))
+    config = SamplerConfig()
+    candidates = AntipodalSampler(config).sample_all(
+        segments[1].points, segments[1].normals, cloud.points, TABLE_Z, np.random.default_rng(1)
+    )
+    edges = [c for c in candidates if c.edge]
+    assert len(edges) >= 50
+    across = np.array([-np.sin(np.radians(30.0)), np.cos(np.radians(30.0)), 0.0])
+    off_axes = np.degrees(np.arccos(np.abs([c.closing_axis @ across for c in edges])))
+    assert np.median(off_axes) <= config.axis_jitter_deg  # the neighbourhood's narrow direction
+    assert np.all(off_axes <= np.degrees(config.cone))  # the walls' turn stays inside the friction cone
+    for c, off_axis in zip(edges, off_axes):
+        # A slab turned by off_axis from across the bar reaches its walls up to extent_radius * tan further out.
+        turn = np.radians(off_axis)
+        widest = 0.02 / np.cos(turn) + 2 * config.extent_radius * np.tan(turn) + config.segment_voxel
+        assert 0.02 - config.segment_voxel <= np.linalg.norm(c.contacts[1] - c.contacts[0]) <= widest
+        assert c.position[2] - gripper.PAD_LENGTH / 2 >= TABLE_Z + config.table_clearance

@@ -21,7 +21,8 @@ class GraspCandidate:
     """A sampled grasp. ``X_WG`` (4 x 4) is the pose of G in the frame the candidate lives in (W unless it
     was moved with ``expressed_in``); ``width`` the pre-grasp opening (m); ``score`` the sampler's stability
     score in [0, 1]; ``contacts`` (2 x 3) the expected pad contacts, row 0 the seed point on the seen surface,
-    row 1 the opposite one; ``inferred`` says that row 1 was inferred, not seen.
+    row 1 the opposite one; ``inferred`` says that row 1 was inferred, not seen. ``edge`` marks an edge pinch
+    (a top-down grasp of a low object's two side walls near the table): both rows are then inferred walls.
     """
 
     X_WG: np.ndarray
@@ -29,6 +30,7 @@ class GraspCandidate:
     score: float
     contacts: np.ndarray
     inferred: bool = False
+    edge: bool = False
 
     @property
     def position(self) -> np.ndarray:

@@ -18,17 +18,32 @@ Steps (all batched in numpy):
    The contact distance d must satisfy ``min_contact_distance`` <= d <= MAX_OPENING - ``width_margin``;
    the opening is d + ``width_margin`` (seen) or min(MAX_OPENING, d + ``inferred_margin``) (inferred: the
    unseen back may lie further out than the visible extent).
+   Step 2 takes only seeds whose normal is more than ``edge_normal_deg`` from +z_W: an up-facing seed's
+   inward normal points into the table, so it seeds an edge pinch instead (2b).
+2b. Edge pinch (low objects lying flat: knives, spoons, spatulas): the closing axis is horizontal, across
+   the narrow horizontal direction of the segment within ``edge_radius`` of the seed (the minor axis of
+   that neighbourhood's horizontal spread, turned by up to ``axis_jitter_deg``). Read as a height map, the
+   slab ``extent_radius`` either side of the axis line holds columns solid down to the table; both walls
+   are inferred, at the slab's outermost columns on either side of the seed. Each wall's normal is taken
+   horizontal, turned from the axis as the slab's outline there says (``_wall_angle``: the outermost
+   points of the slab's two outer quarters), and must lie inside the friction cone; the opening is as for
+   an inferred contact.
 3. Approach: ``num_approaches`` directions z_G perpendicular to a over the half circle that points down
    (from below the horizontal the palm would be in the table): the most downward one, and the others
-   evenly spread with a random offset per contact pair.
+   evenly spread with a random offset per contact pair. An edge pinch approaches straight down.
 4. Pad depth: G is first at the contacts' midpoint; it then slides along z_G to put the pads over the
    segment points seen between them, no lower than the table clearance allows, and by at most half a
    pad less ``pad_edge_margin`` (the contacts stay on the pads).
+4b. Edge pinch depth: the pads' upper ends ``pad_edge_margin`` above the highest point between the walls,
+   raised until every hand box is ``table_clearance`` above the table; the walls must still reach
+   ``pad_edge_margin`` up the pads (partial pad overlap: on a 1.5 cm knife handle the pads' lower 10 mm
+   touch). The contacts are the walls at the middle of that band.
 5. Reject hands that hit the table or the scene cloud (fg_drake.grasping.collision).
 6. Score in [0, 1] (``score`` below), keep the best ``max_candidates``, and ``sample`` returns a
    farthest-point subset of ``num_grasps`` (N_g) on grasp centre + scaled approach, best candidate first.
 """
 
+from __future__ import annotations
 
 from dataclasses import dataclass, field, fields
 
@@ -43,6 +58,7 @@ from fg_drake.grasping.candidates import GraspCandidate
 from fg_drake.grasping.collision import SceneCollision, approach_is_clear, hand_reach, lowest_z
 
 _UP = np.array([0.0, 0.0, 1.0])
+_RAISE_SLACK = 1e-6  # m a raised hand stays above the clearance, so rounding does not put it on the line
 
 
 @dataclass
@@ -54,6 +70,8 @@ class SamplerConfig:
     max_rounds: int = 8  # at most this many rounds
     num_approaches: int = 8  # approach directions per contact pair, over the downward half circle
     axis_jitter_deg: float = 10.0  # max tilt of the closing axis from the seed's inward normal
+    edge_normal_deg: float = 45.0  # seeds whose normal is this close to +z_W seed edge pinches instead
+    edge_radius: float = 0.02  # m, neighbourhood whose horizontal spread gives an edge pinch's closing axis
     friction: float = 0.5  # Coulomb mu; friction cone half-angle atan(mu) = 26.6 deg
     width_margin: float = 0.010  # opening beyond a seen contact distance (5 mm clearance per pad)
     inferred_margin: float = 0.020  # opening beyond an inferred contact distance
@@ -80,6 +98,10 @@ class SamplerConfig:
             raise FgDrakeError(f"sampler score weights must sum to 1, got {weights}")
         if min(self.num_seeds, self.num_approaches, self.num_grasps, self.max_rounds) < 1:
             raise FgDrakeError("sampler num_seeds, num_approaches, num_grasps and max_rounds must be >= 1")
+        if not 0.0 <= self.edge_normal_deg <= 90.0:
+            raise FgDrakeError(f"sampler edge_normal_deg must lie in [0, 90], got {self.edge_normal_deg}")
+        if self.edge_radius <= 0.0:
+            raise FgDrakeError(f"sampler edge_radius must be > 0, got {self.edge_radius}")
 
     @property
     def cone(self) -> float:
@@ -97,6 +119,17 @@ class _Pairs:
     opening: np.ndarray  # (P,)
     quality: np.ndarray  # (P,) product of the two contacts' friction-cone qualities
     inferred: np.ndarray  # (P,) bool
+    edge: np.ndarray  # (P,) bool: an edge pinch (both walls inferred; ``seed`` is then the near wall)
+
+    @staticmethod
+    def joined(first: _Pairs, second: _Pairs) -> _Pairs:
+        """Both sets of pairs, first then second."""
+        return _Pairs(
+            **{
+                f.name: np.concatenate([getattr(first, f.name), getattr(second, f.name)])
+                for f in fields(_Pairs)
+            }
+        )
 
 
 @dataclass
@@ -108,6 +141,7 @@ class _Found:
     score: np.ndarray  # (K,)
     contacts: np.ndarray  # (K, 2, 3)
     inferred: np.ndarray  # (K,) bool
+    edge: np.ndarray  # (K,) bool
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -178,6 +212,7 @@ class AntipodalSampler:
                 score=float(found.score[i]),
                 contacts=found.contacts[i],
                 inferred=bool(found.inferred[i]),
+                edge=bool(found.edge[i]),
             )
             for i in order
         ]
@@ -191,12 +226,13 @@ class AntipodalSampler:
         rng: np.random.Generator,
     ) -> _Found:
         """The collision-free, scored candidates from one batch of seeds (steps 2 to 6, before the cap)."""
-        pairs = self._contact_pairs(points, normals, seed_ids, rng)
-        if len(pairs.seed) == 0:
-            return _Found(
-                np.zeros((0, 4, 4)), np.zeros(0), np.zeros(0), np.zeros((0, 2, 3)), np.zeros(0, bool)
-            )
-        X_WG, pair_ids = self._poses(points, pairs, collision.table_z, rng)
+        up_facing = normals[seed_ids, 2] >= np.cos(np.radians(self.config.edge_normal_deg))
+        normal_pairs = self._contact_pairs(points, normals, seed_ids[~up_facing], rng)
+        X_normal, normal_ids = self._poses(points, normal_pairs, collision.table_z, rng)
+        edge_pairs, X_edge = self._edge_pinches(points, seed_ids[up_facing], collision.table_z, rng)
+        pairs = _Pairs.joined(normal_pairs, edge_pairs)
+        X_WG = np.concatenate([X_normal, X_edge])
+        pair_ids = np.concatenate([normal_ids, len(normal_pairs.seed) + np.arange(len(edge_pairs.seed))])
         free = ~collision.collisions(X_WG, pairs.opening[pair_ids])
         X_WG, pair_ids = X_WG[free], pair_ids[free]
         clear = approach_is_clear(collision, X_WG, pairs.opening[pair_ids], self.config.approach_checks)
@@ -208,6 +244,7 @@ class AntipodalSampler:
             score=self.score(X_WG, pairs.quality[pair_ids], points),
             contacts=np.stack([pairs.seed, far], axis=1)[pair_ids],
             inferred=pairs.inferred[pair_ids],
+            edge=pairs.edge[pair_ids],
         )
 
     def _contact_pairs(
@@ -258,9 +295,85 @@ class AntipodalSampler:
         opening = np.where(
             seen, distance + cfg.width_margin, np.minimum(gripper.MAX_OPENING, distance + cfg.inferred_margin)
         )
+        count = int(ok.sum())
         return _Pairs(
-            seed[ok], axis[ok], distance[ok], opening[ok], (seed_quality * far_quality)[ok], ~seen[ok]
+            seed[ok],
+            axis[ok],
+            distance[ok],
+            opening[ok],
+            (seed_quality * far_quality)[ok],
+            ~seen[ok],
+            edge=np.zeros(count, bool),
         )
+
+    def _edge_pinches(
+        self, points: np.ndarray, seed_ids: np.ndarray, table_z: float, rng: np.random.Generator
+    ) -> tuple[_Pairs, np.ndarray]:
+        """Edge pinches at up-facing seeds and their top-down poses X_WG (P, 4, 4), one per pair (steps 2b
+        and 4b of the module doc)."""
+        cfg = self.config
+        seed = points[seed_ids]
+        S = len(seed)
+        # The narrow direction: the minor axis of the neighbourhood's horizontal spread, jittered in the plane.
+        neighbours = cKDTree(points[:, :2]).query_ball_point(
+            seed[:, :2], cfg.edge_radius, return_sorted=False
+        )
+        spread = np.array([np.cov(points[nb, :2].T) if len(nb) > 2 else np.eye(2) for nb in neighbours])
+        minor = np.linalg.eigh(spread.reshape(S, 2, 2))[1][:, :, 0]  # eigenvalues ascending
+        jitter = np.radians(cfg.axis_jitter_deg) * rng.uniform(-1.0, 1.0, S)
+        cos, sin = np.cos(jitter), np.sin(jitter)
+        axis = np.zeros((S, 3))
+        axis[:, 0] = cos * minor[:, 0] - sin * minor[:, 1]
+        axis[:, 1] = sin * minor[:, 0] + cos * minor[:, 1]
+        # The columns under the points in the pad-wide slab along the axis are solid down to the table, so the
+        # walls are the slab's outermost columns on either side of the seed (the seed's own is in the slab).
+        offsets = points[None, :, :] - seed[:, None, :]  # (S, M, 3)
+        t = np.einsum("smj,sj->sm", offsets, axis)
+        across = np.einsum("smj,sj->sm", offsets, np.cross(axis, _UP))
+        in_slab = np.abs(across) <= cfg.extent_radius
+        near = np.where(in_slab, t, np.inf).min(axis=1)
+        distance = np.where(in_slab, t, -np.inf).max(axis=1) - near
+        top = np.where(in_slab, points[None, :, 2], -np.inf).max(axis=1)
+        # Each wall's normal is horizontal, turned from the axis as the slab's outline there says.
+        wall_quality = [
+            cfg.inferred_discount
+            * (1.0 - _wall_angle(sign * t, across, in_slab, cfg.extent_radius) / cfg.cone)
+            for sign in (-1, 1)
+        ]
+        opening = np.minimum(gripper.MAX_OPENING, distance + cfg.inferred_margin)
+
+        # Straight down, the pads' upper ends pad_edge_margin above the top, raised where the table demands.
+        half_pad = gripper.PAD_LENGTH / 2
+        X_WG = np.tile(np.eye(4), (S, 1, 1))
+        X_WG[:, :3, 0] = axis
+        X_WG[:, :3, 1] = np.cross(-_UP, axis)
+        X_WG[:, :3, 2] = -_UP
+        X_WG[:, :2, 3] = seed[:, :2] + (near + distance / 2)[:, None] * axis[:, :2]
+        X_WG[:, 2, 3] = top - half_pad + cfg.pad_edge_margin
+        room = lowest_z(X_WG, opening) - (table_z + cfg.table_clearance)
+        X_WG[:, 2, 3] -= np.minimum(room - _RAISE_SLACK, 0.0)
+        pad_bottom = X_WG[:, 2, 3] - half_pad
+        ok = (
+            (distance >= cfg.min_contact_distance)
+            & (distance <= gripper.MAX_OPENING - cfg.width_margin)
+            & (top - pad_bottom >= cfg.pad_edge_margin)  # the walls reach that far up the pads
+            & (wall_quality[0] >= 0)
+            & (wall_quality[1] >= 0)
+        )
+        # The contacts: each wall at the middle of the band the pads cover.
+        near_wall = seed + near[:, None] * axis
+        near_wall[:, 2] = (top + np.maximum(pad_bottom, table_z)) / 2
+        count = int(ok.sum())
+        pairs = _Pairs(
+            near_wall[ok],
+            axis[ok],
+            distance[ok],
+            opening[ok],
+            (wall_quality[0] * wall_quality[1])[ok],
+            inferred=np.ones(count, bool),
+            edge=np.ones(count, bool),
+        )
+        return pairs, X_WG[ok]
 
     def _poses(
         self, points: np.ndarray, pairs: _Pairs, table_z: float, rng: np.random.Generator
@@ -268,6 +381,8 @@ class AntipodalSampler:
         """X_WG (K, 4, 4) for every pair and approach, and each pose's pair index (steps 3 and 4)."""
         cfg = self.config
         P, n = len(pairs.seed), cfg.num_approaches
+        if P == 0:
+            return np.zeros((0, 4, 4)), np.zeros(0, dtype=np.int64)
         x = pairs.axis
         down = -_UP - (x @ -_UP)[:, None] * x
         sideways = np.cross(x, [1.0, 0.0, 0.0])
@@ -349,7 +464,7 @@ class AntipodalSampler:
 
         - antipodal: the contact-pair quality, the product over both contacts of 1 - angle/atan(mu), where
           angle is between the contact normal and the closing axis (an inferred contact: its assumed
-          vertical wall's normal, times ``inferred_discount``);
+          vertical wall's normal, times ``inferred_discount``; an edge pinch has two inferred contacts);
         - centring: 1 - (distance of the segment's bounding-box centre from G's origin across the pads,
           i.e. in the y_G z_G plane) / (half the box diagonal), clipped at 0: an off-centre mass twists
           in the pads;
@@ -366,6 +481,23 @@ class AntipodalSampler:
         top = np.clip(-X_WG[:, 2, 2], 0.0, 1.0)
         antipodal = np.clip(quality, 0.0, 1.0)
         return cfg.weight_antipodal * antipodal + cfg.weight_centring * centring + cfg.weight_top * top
+
+
+def _wall_angle(t: np.ndarray, across: np.ndarray, in_slab: np.ndarray, half_width: float) -> np.ndarray:
+    """(S,) angle (rad) between the axis and the horizontal normal of the slab's outermost wall along +t (m,
+    horizontal), from the outermost points of the slab's two outer quarters (|across| > half_width / 2, so
+    that they lie at least half_width apart); pi/2 where a quarter is empty (the slab runs off the object's
+    end or corner, so the pads would not lie on it across their width)."""
+    rows = np.arange(len(t))
+    ends = []
+    for side in (-1.0, 1.0):
+        masked = np.where(in_slab & (side * across > half_width / 2), t, -np.inf)
+        best = masked.argmax(axis=1)
+        ends.append((masked[rows, best], across[rows, best]))
+    with np.errstate(invalid="ignore"):
+        step = np.abs(ends[1][0] - ends[0][0])
+        angle = np.arctan2(step, ends[1][1] - ends[0][1])
+    return np.where(np.isfinite(step), angle, np.pi / 2)
 
 
 def _checked_segment(points: np.ndarray, normals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
