@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import importlib.util
-import time
 
 import pytest
 import torch
@@ -149,10 +148,10 @@ def test_encoding_cache(tiny_bert, tmp_path):
     cold.encode(encoder, ["cut"], 8)  # another max_length is another key
     assert encoder.calls[-1] == ["cut"]
 
-    start = time.perf_counter()
-    for _ in range(100):
+    calls = len(encoder.calls)
+    for _ in range(3):
         cold.encode(encoder, texts, 12)
-    assert (time.perf_counter() - start) / 100 < 5e-3  # warm lookup of three texts
+    assert len(encoder.calls) == calls  # warm lookups never re-encode (benchmarks/bench_knowledge.py times them)
 
 
 def test_cache_key_covers_identity_length_text():
