@@ -15,9 +15,10 @@ from pydrake.systems.primitives import ConstantValueSource, ZeroOrderHold
 from fg_drake.grasping.candidates import GraspCandidate
 from fg_drake.paths import scenarios_dir
 from fg_drake.perception.grounding import Grounding
+from fg_drake.perception.segmentation import Segment
 from fg_drake.scenario import load_scenario
 from fg_drake.systems.foundationgrasp_system import RankedGrasps
-from fg_drake.systems.planner import PERIOD, TERMINAL, Mode, Planner, stage_of
+from fg_drake.systems.planner import PERIOD, TERMINAL, Mode, Planner, obstacles, stage_of
 from fg_drake.trials.pick import Sim, TrialSetup, build_sim, draw_scene, perceive
 
 UNREACHABLE = GraspCandidate(X_WG=np.array([[1.0, 0, 0, 2.0], [0, -1.0, 0, 0], [0, 0, -1.0, 0.3], [0, 0, 0, 1]]),
@@ -162,3 +163,14 @@ def test_a_whole_grasp_goes_through_every_mode(setup, scene):
     assert [o.stage for o in state.outcomes] == ["perception", "planning", "action"]
     assert state.closed_width > 0.002 and state.held_width > 0.002
     assert sim.body_pose(objects[0].name).translation()[2] - z_start > setup.scenario.trials.lift_success_height
+
+
+def test_obstacles_are_other_objects_not_pieces_of_the_target():
+    def segment(label: int, x0: float, x1: float) -> Segment:
+        points = np.column_stack([np.linspace(x0, x1, 20), np.zeros(20), np.full(20, 0.02)])
+        return Segment(label, points, np.tile([0.0, 0.0, 1.0], (20, 1)), np.zeros((20, 2), dtype=int))
+
+    handle, blade, mug = segment(0, 0.0, 0.10), segment(1, 0.11, 0.2), segment(2, 0.35, 0.40)
+    ranked = RankedGrasps(segments=[handle, blade, mug], grounding=Grounding(0, np.zeros(3), "oracle"))
+    assert obstacles(ranked) == [mug]  # the blade, 1 cm from the handle, is the same trowel
+    assert obstacles(dc.replace(ranked, grounding=Grounding(None, np.zeros(3), "oracle"))) == [handle, blade, mug]

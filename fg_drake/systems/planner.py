@@ -22,6 +22,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import Context, EventStatus, State
+from scipy.spatial import cKDTree
 
 from fg_drake.errors import FgDrakeError
 from fg_drake.grasping.candidates import GraspCandidate
@@ -47,6 +48,7 @@ from fg_drake.trials.pick import (
 )
 
 PERIOD = 0.05  # s between updates of the state machine
+OBSTACLE_GAP = 0.02  # m: segments closer than this to the target are taken as pieces of it, not obstacles
 
 
 class Mode(enum.Enum):
@@ -299,8 +301,14 @@ class Planner(CommandSource):
         return dc.replace(s, mode=mode, until=now, outcomes=(*s.outcomes, acted))
 
 
-def obstacles(ranked: RankedGrasps) -> list[Segment]:
+def obstacles(ranked: RankedGrasps, gap: float = OBSTACLE_GAP) -> list[Segment]:
     """The perceived segments the transfer must avoid: every one but the target, which the straight approach
-    reaches on purpose."""
+    reaches on purpose, and but pieces within ``gap`` of it. Clustering splits one long object (a trowel's
+    blade and handle) into pieces; boxed as obstacles they cover the target's own grasps. The sampler has
+    already checked the hand against the whole scene cloud at the grasp."""
     target = ranked.target
-    return [segment for segment in ranked.segments if segment is not target]
+    if target is None:
+        return list(ranked.segments)
+    near = cKDTree(target.points)
+    return [segment for segment in ranked.segments
+            if segment is not target and near.query(segment.points, distance_upper_bound=gap)[0].min() > gap]

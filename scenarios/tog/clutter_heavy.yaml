@@ -3,6 +3,10 @@
 # Heavy clutter: 6-10 objects piled in a smaller area: heavy contact and occlusion; a second viewpoint is
 # tried when the first finds no grasp on the target.
 random_seed: 113
+# IK to 0.5 mm: at the default 3 mm, edge pinches of thin objects (knife, spoon) press the rounded half
+# of the handle and it squirts out (scenarios/thin_pick.yaml, docs/results.md).
+planning:
+  position_tolerance: 0.0005
 trials:
   count: 100
   settle_seconds: 2.0

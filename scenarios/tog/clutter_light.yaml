@@ -3,6 +3,10 @@
 # Light clutter: 3-5 objects spaced apart, clearly visible (held-out classes as targets, distractors from
 # outside the test set).
 random_seed: 111
+# IK to 0.5 mm: at the default 3 mm, edge pinches of thin objects (knife, spoon) press the rounded half
+# of the handle and it squirts out (scenarios/thin_pick.yaml, docs/results.md).
+planning:
+  position_tolerance: 0.0005
 trials:
   count: 100
   settle_seconds: 1.2

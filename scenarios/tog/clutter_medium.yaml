@@ -2,6 +2,10 @@
 # fg_drake.trials.tog_config.TogConfig; every other key is the ordinary scenario's (docs/scenario.md).
 # Medium clutter: 4-7 objects whose footprints overlap a little: they touch and partly occlude each other.
 random_seed: 112
+# IK to 0.5 mm: at the default 3 mm, edge pinches of thin objects (knife, spoon) press the rounded half
+# of the handle and it squirts out (scenarios/thin_pick.yaml, docs/results.md).
+planning:
+  position_tolerance: 0.0005
 trials:
   count: 100
   settle_seconds: 1.5

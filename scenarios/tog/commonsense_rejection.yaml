@@ -3,6 +3,10 @@
 # Commonsense rejection: every trial pairs the object with a task it is not used for ("use the hammer to
 # pour"); rejecting every candidate is the correct outcome.
 random_seed: 121
+# IK to 0.5 mm: at the default 3 mm, edge pinches of thin objects (knife, spoon) press the rounded half
+# of the handle and it squirts out (scenarios/thin_pick.yaml, docs/results.md).
+planning:
+  position_tolerance: 0.0005
 trials:
   count: 50
   output_dir: runs/tog/commonsense_rejection

@@ -2,6 +2,10 @@
 # fg_drake.trials.tog_config.TogConfig; every other key is the ordinary scenario's (docs/scenario.md).
 # Held-out class: object classes the checkpoint never saw in training (its class-setting test fold).
 random_seed: 102
+# IK to 0.5 mm: at the default 3 mm, edge pinches of thin objects (knife, spoon) press the rounded half
+# of the handle and it squirts out (scenarios/thin_pick.yaml, docs/results.md).
+planning:
+  position_tolerance: 0.0005
 trials:
   count: 100
   output_dir: runs/tog/held_out_class

@@ -3,6 +3,10 @@
 # Held-out instance: classes and tasks the checkpoint was trained on, instances no dataset ever held
 # (catalog ids 8-15; the dataset uses 0-7).
 random_seed: 101
+# IK to 0.5 mm: at the default 3 mm, edge pinches of thin objects (knife, spoon) press the rounded half
+# of the handle and it squirts out (scenarios/thin_pick.yaml, docs/results.md).
+planning:
+  position_tolerance: 0.0005
 trials:
   count: 100
   output_dir: runs/tog/held_out_instance
