@@ -165,12 +165,14 @@ def test_a_whole_grasp_goes_through_every_mode(setup, scene):
     assert sim.body_pose(objects[0].name).translation()[2] - z_start > setup.scenario.trials.lift_success_height
 
 
-def test_obstacles_are_other_objects_not_pieces_of_the_target():
-    def segment(label: int, x0: float, x1: float) -> Segment:
-        points = np.column_stack([np.linspace(x0, x1, 20), np.zeros(20), np.full(20, 0.02)])
+def test_obstacles_are_other_objects_not_pieces_of_the_target_or_the_hand():
+    def segment(label: int, x0: float, x1: float, z: float = 0.02) -> Segment:
+        points = np.column_stack([np.linspace(x0, x1, 20), np.zeros(20), np.full(20, z)])
         return Segment(label, points, np.tile([0.0, 0.0, 1.0], (20, 1)), np.zeros((20, 2), dtype=int))
 
-    handle, blade, mug = segment(0, 0.0, 0.10), segment(1, 0.11, 0.2), segment(2, 0.35, 0.40)
-    ranked = RankedGrasps(segments=[handle, blade, mug], grounding=Grounding(0, np.zeros(3), "oracle"))
-    assert obstacles(ranked) == [mug]  # the blade, 1 cm from the handle, is the same trowel
-    assert obstacles(dc.replace(ranked, grounding=Grounding(None, np.zeros(3), "oracle"))) == [handle, blade, mug]
+    handle, blade, mug, finger = segment(0, 0.0, 0.10), segment(1, 0.11, 0.2), segment(2, 0.35, 0.40), segment(
+        3, 0.3, 0.32, z=0.39)
+    ranked = RankedGrasps(segments=[handle, blade, mug, finger], grounding=Grounding(0, np.zeros(4), "oracle"))
+    assert obstacles(ranked, table_z=0.0) == [mug]  # the blade, 1 cm from the handle, is the same trowel
+    ungrounded = dc.replace(ranked, grounding=Grounding(None, np.zeros(4), "oracle"))
+    assert obstacles(ungrounded, table_z=0.0) == [handle, blade, mug]  # the finger floats 39 cm up
