@@ -4,7 +4,7 @@ random_seed: 11
 robot:
   grip_force: 100.0  # N: a tool held far from its centre of mass (a hammer by the handle end) must not turn in the hand
 trials:
-  count: 10  # per task
+  count: 90  # in all: trials go round-robin over the nine tasks below (trial i does task i mod 9), so 10 per task
   output_dir: runs/manipulation/all
 manipulation:
 - task: dish_washing
