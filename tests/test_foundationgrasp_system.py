@@ -1,15 +1,18 @@
 """FoundationGraspSystem on ray-cast RGB-D views of catalog objects: ports, ranking, rejection, one computation
-for all outputs, oracle modes, bad instructions, and a real (tiny) trained checkpoint."""
+for all outputs, oracle modes, the hand cut out of the view, bad instructions, and a real (tiny) trained
+checkpoint."""
 
 from pathlib import Path
 
 import numpy as np
 import pytest
+import trimesh
 from learning_doubles import FixedKnowledge, HashingEncoder, instruction, tiny_config, write_synthetic_dataset
-from pydrake.math import RigidTransform
+from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.sensors import ImageDepth32F, ImageLabel16I, ImageRgba8U
 from synthetic_scenes import render, table, wrist_camera
 
+from fg_drake.grasping.gripper import MAX_OPENING, collision_boxes
 from fg_drake.grasping.sampler import AntipodalSampler
 from fg_drake.objects.catalog import generate
 from fg_drake.objects.stable_poses import stable_poses
@@ -18,6 +21,10 @@ from fg_drake.systems.foundationgrasp_system import STAGES, FoundationGraspSyste
 from fg_drake.trials.tog_config import TogConfig
 
 SCENE = (("mug", (0.50, -0.10)), ("bottle", (0.62, 0.10)))
+AWAY = RigidTransform([0.0, 0.0, 2.0])  # a gripper pose far out of view
+# The hand pointing down 25 cm above the table, between the objects and the camera: in view, like the
+# fingers a wrist camera sees.
+IN_VIEW = RigidTransform(RotationMatrix.MakeXRotation(np.pi), [0.56, 0.0, 0.25])
 
 
 def tiny_resources(folder: Path):
@@ -54,9 +61,7 @@ class HeightScorer:
         return 1 / (1 + np.exp(-50 * X_OG[:, 2, 3])) - self.offset
 
 
-@pytest.fixture(scope="module")
-def scene():
-    """A mug and a bottle on a table, seen from a wrist-camera pose; labels 1 and 2 are the objects."""
+def scene_meshes() -> list[trimesh.Trimesh]:
     meshes = [table()]
     for name, (x, y) in SCENE:
         obj = generate(name, 9)
@@ -64,11 +69,36 @@ def scene():
         mesh.apply_transform(stable_poses(obj)[0][0])
         mesh.apply_translation([x, y, 0.0])
         meshes.append(mesh)
-    view = render(meshes, wrist_camera(target=(0.56, 0.0, 0.0), height=0.5, pitch_deg=60.0))
-    return view
+    return meshes
 
 
-def make_system(scene, config: TogConfig, scorer, sampler=None):
+def hand_meshes(X_WG: RigidTransform, width: float) -> list[trimesh.Trimesh]:
+    """The hand's boxes at X_WG, a little inside the geometry the filter cuts out."""
+    boxes = []
+    for box in collision_boxes(width):
+        mesh = trimesh.creation.box(box.size * 0.9)
+        mesh.apply_translation(box.center)
+        mesh.apply_transform(X_WG.GetAsMatrix4())
+        boxes.append(mesh)
+    return boxes
+
+
+CAMERA = wrist_camera(target=(0.56, 0.0, 0.0), height=0.5, pitch_deg=60.0)
+
+
+@pytest.fixture(scope="module")
+def scene():
+    """A mug and a bottle on a table, seen from a wrist-camera pose; labels 1 and 2 are the objects."""
+    return render(scene_meshes(), CAMERA)
+
+
+@pytest.fixture(scope="module")
+def scene_with_hand():
+    """The same view with the open hand in it (labels 3 and up)."""
+    return render(scene_meshes() + hand_meshes(IN_VIEW, MAX_OPENING), CAMERA)
+
+
+def make_system(scene, config: TogConfig, scorer, sampler=None, gripper_pose: RigidTransform = AWAY):
     camera = Scenario().cameras["wrist"]
     truth = SceneTruth({1: "mug_0", 2: "bottle_1"}, {"mug_0": "mug", "bottle_1": "bottle"})
     system = FoundationGraspSystem(camera, Scenario().workspace, sampler or AntipodalSampler(), scorer, config, truth)
@@ -79,8 +109,9 @@ def make_system(scene, config: TogConfig, scorer, sampler=None):
     depth.mutable_data[:] = scene.depth[..., None]
     label.mutable_data[:] = np.where(scene.labels < 0, 0, scene.labels).astype(np.int16)[..., None]
     for port, value in (("color", color), ("depth", depth), ("label", label),
-                        ("camera_pose", RigidTransform(scene.X_WC))):
+                        ("camera_pose", RigidTransform(scene.X_WC)), ("gripper_pose", gripper_pose)):
         system.GetInputPort(port).FixValue(context, value)
+    system.GetInputPort("gripper_width").FixValue(context, [MAX_OPENING])
     return system, context
 
 
@@ -106,6 +137,18 @@ def test_ranks_grasps_on_the_named_object(scene, segmentation, grounding):
     bottle = evaluate(system, context, "Grasp the bottle to pour.")
     assert scorer.calls == 2, bottle.reason  # a new instruction recomputes
     assert np.linalg.norm(bottle.target.centroid[:2] - SCENE[1][1]) < 0.05
+
+
+def test_the_hand_in_view_is_cut_out_before_segmentation(scene, scene_with_hand):
+    def centroids(view, gripper_pose):
+        system, context = make_system(view, TogConfig(), HeightScorer(), gripper_pose=gripper_pose)
+        return sorted(tuple(s.centroid.round(2)) for s in evaluate(system, context, "Use the mug to pour.").segments)
+
+    assert (scene_with_hand.labels >= 3).sum() > 5000  # the fingers fill part of the image
+    without_hand = centroids(scene, AWAY)
+    assert centroids(scene_with_hand, IN_VIEW) == without_hand  # told where the hand is: as if it were not there
+    untold = centroids(scene_with_hand, AWAY)  # the same image, the hand's pose not given
+    assert len(untold) > len(without_hand) and max(c[2] for c in untold) > 0.2  # the fingers became segments
 
 
 def test_every_score_below_threshold_rejects(scene):

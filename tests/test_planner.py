@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import EventStatus
-from pydrake.systems.primitives import ConstantValueSource, ZeroOrderHold
+from pydrake.systems.primitives import ConstantValueSource
 
 from fg_drake.grasping.candidates import GraspCandidate
 from fg_drake.paths import scenarios_dir
@@ -18,7 +18,7 @@ from fg_drake.perception.grounding import Grounding
 from fg_drake.perception.segmentation import Segment
 from fg_drake.scenario import load_scenario
 from fg_drake.systems.foundationgrasp_system import RankedGrasps
-from fg_drake.systems.planner import PERIOD, TERMINAL, Mode, Planner, obstacles, stage_of
+from fg_drake.systems.planner import TERMINAL, Mode, Planner, obstacles, stage_of
 from fg_drake.trials.pick import Sim, TrialSetup, build_sim, draw_scene, perceive
 
 UNREACHABLE = GraspCandidate(X_WG=np.array([[1.0, 0, 0, 2.0], [0, -1.0, 0, 0], [0, 0, -1.0, 0.3], [0, 0, 0, 1]]),
@@ -61,9 +61,7 @@ def planner_sim(setup, scene, ranked: RankedGrasps, **planner_args) -> tuple[Sim
         builder.Connect(source.get_output_port(), planner.GetInputPort("ranked_grasps"))
         builder.Connect(station.diagram.GetOutputPort("arm.state"), planner.GetInputPort("arm_state"))
         builder.Connect(station.diagram.GetOutputPort("wrist.pose"), planner.GetInputPort("camera_pose"))
-        width = builder.AddSystem(ZeroOrderHold(PERIOD, 1))
-        builder.Connect(station.diagram.GetOutputPort("gripper.measured_width"), width.get_input_port())
-        builder.Connect(width.get_output_port(), planner.GetInputPort("gripper_width"))
+        builder.Connect(station.diagram.GetOutputPort("gripper.measured_width"), planner.GetInputPort("gripper_width"))
         return planner
 
     sim = build_sim(setup, objects, poses, make_commands=make)
@@ -87,6 +85,11 @@ def run_until(sim: Sim, planner: Planner, stop: set[Mode], seconds: float) -> li
 
 def arm_q(sim: Sim) -> np.ndarray:
     return sim.output("arm.state")[:7]
+
+
+def test_commands_depend_on_time_and_state_only(setup):
+    """So the measured finger width feeds the Planner directly, with no algebraic loop through the driver."""
+    assert not Planner(setup).HasAnyDirectFeedthrough()
 
 
 def test_stages_of_modes():
@@ -165,14 +168,13 @@ def test_a_whole_grasp_goes_through_every_mode(setup, scene):
     assert sim.body_pose(objects[0].name).translation()[2] - z_start > setup.scenario.trials.lift_success_height
 
 
-def test_obstacles_are_other_objects_not_pieces_of_the_target_or_the_hand():
-    def segment(label: int, x0: float, x1: float, z: float = 0.02) -> Segment:
-        points = np.column_stack([np.linspace(x0, x1, 20), np.zeros(20), np.full(20, z)])
+def test_obstacles_are_other_objects_not_pieces_of_the_target():
+    def segment(label: int, x0: float, x1: float) -> Segment:
+        points = np.column_stack([np.linspace(x0, x1, 20), np.zeros(20), np.full(20, 0.02)])
         return Segment(label, points, np.tile([0.0, 0.0, 1.0], (20, 1)), np.zeros((20, 2), dtype=int))
 
-    handle, blade, mug, finger = segment(0, 0.0, 0.10), segment(1, 0.11, 0.2), segment(2, 0.35, 0.40), segment(
-        3, 0.3, 0.32, z=0.39)
-    ranked = RankedGrasps(segments=[handle, blade, mug, finger], grounding=Grounding(0, np.zeros(4), "oracle"))
-    assert obstacles(ranked, table_z=0.0) == [mug]  # the blade, 1 cm from the handle, is the same trowel
-    ungrounded = dc.replace(ranked, grounding=Grounding(None, np.zeros(4), "oracle"))
-    assert obstacles(ungrounded, table_z=0.0) == [handle, blade, mug]  # the finger floats 39 cm up
+    handle, blade, mug = segment(0, 0.0, 0.10), segment(1, 0.11, 0.2), segment(2, 0.35, 0.40)
+    ranked = RankedGrasps(segments=[handle, blade, mug], grounding=Grounding(0, np.zeros(3), "oracle"))
+    assert obstacles(ranked) == [mug]  # the blade, 1 cm from the handle, is the same trowel
+    ungrounded = dc.replace(ranked, grounding=Grounding(None, np.zeros(3), "oracle"))
+    assert obstacles(ungrounded) == [handle, blade, mug]

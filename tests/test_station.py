@@ -23,7 +23,7 @@ def test_station_ports_and_images(setup):
     for port in ("arm.desired_state", "gripper.command_width", "gripper.command_force"):
         assert diagram.HasInputPort(port)
     for port in ("arm.state", "gripper.state", "gripper.measured_width", "wrist.color", "wrist.depth",
-                 "wrist.label", "wrist.pose", "body_poses", "contact_results"):
+                 "wrist.label", "wrist.pose", "gripper.pose", "body_poses", "contact_results"):
         assert diagram.HasOutputPort(port)
     sim.advance(0.3)
     depth = np.array(sim.output("wrist.depth").data)[..., 0]
@@ -33,6 +33,8 @@ def test_station_ports_and_images(setup):
     plant = sim.station.plant
     body = plant.GetBodyByName(sim.station.scene_objects[0].body_name, sim.station.objects[names[0]])
     assert (label == int(body.index())).sum() > 100  # the plant labels each body's pixels with its index
+    X_WG = setup.planning.X_WG(sim.output("arm.state")[:7])  # forward kinematics of the planner's own model
+    np.testing.assert_allclose(sim.output("gripper.pose").GetAsMatrix4(), X_WG.GetAsMatrix4(), atol=2e-3)
 
 
 def test_arm_holds_its_pose_under_gravity(setup):

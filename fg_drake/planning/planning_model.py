@@ -20,7 +20,7 @@ from pydrake.systems.framework import Context
 
 from fg_drake.grasping.gripper import MAX_OPENING
 from fg_drake.scenario import ARM_JOINTS, Scenario
-from fg_drake.station.build import ARM_MODEL, GRIPPER_MODEL
+from fg_drake.station.build import ARM_MODEL, GRASP_FRAME, GRIPPER_MODEL
 from fg_drake.station.parsing import make_parser
 
 
@@ -91,7 +91,7 @@ def build_planning_model(scenario: Scenario, obstacles: list[tuple[RigidTransfor
         gripper=gripper,
         arm_q_indices=arm_q,
         finger_q_indices=finger_q,
-        grasp_frame=plant.GetFrameByName("grasp_frame", gripper),
+        grasp_frame=plant.GetFrameByName(GRASP_FRAME, gripper),
         velocity_limits=velocity_limits,
     )
 

@@ -24,11 +24,13 @@ from fg_drake.errors import ScenarioError
 from fg_drake.objects.sdf_export import PART_LABEL_BASE, assign_part_labels
 from fg_drake.scenario import ARM_JOINTS, Scenario
 from fg_drake.station.cameras import add_camera
+from fg_drake.station.frame_pose import FramePose
 from fg_drake.station.gripper_driver import GripperDriver
 from fg_drake.station.parsing import make_parser
 from fg_drake.station.scene_objects import SceneObject
 
 ARM_MODEL, GRIPPER_MODEL = "gen3", "gripper"
+GRASP_FRAME = "grasp_frame"  # G of fg_drake.grasping.gripper, defined in the gripper model
 OBJECT_LABEL_STRIDE = 64  # render labels reserved per annotated object (parts)
 
 
@@ -137,6 +139,9 @@ def build_station(
     builder.ExportOutput(plant.get_state_output_port(gripper), "gripper.state")
     builder.ExportOutput(driver.GetOutputPort("measured_width"), "gripper.measured_width")
     builder.ExportOutput(driver.GetOutputPort("measured_force"), "gripper.measured_force")
+    tool = builder.AddNamedSystem("grasp_frame_pose", FramePose(plant, plant.GetFrameByName(GRASP_FRAME, gripper)))
+    builder.Connect(plant.get_body_poses_output_port(), tool.get_input_port())
+    builder.ExportOutput(tool.get_output_port(), "gripper.pose")
 
     # Objects with PD-controlled joints (a nail in its block, a bottle cap) hold desired state zero: with zero
     # stiffness their damping and effort limit act as joint friction.

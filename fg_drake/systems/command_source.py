@@ -36,9 +36,13 @@ class CommandSource(LeafSystem):
         self._nq = q_initial.size
         self._traj_index = self.DeclareAbstractState(AbstractValue.Make(hold))
         self._grip_index = self.DeclareAbstractState(AbstractValue.Make([GripperStep(0.0, MAX_OPENING)]))
-        self.DeclareVectorOutputPort("arm_desired_state", 2 * self._nq, self._calc_arm)
-        self.DeclareVectorOutputPort("gripper_width", 1, self._calc_width)
-        self.DeclareVectorOutputPort("gripper_force", 1, self._calc_force)
+        # The commands are a function of time and state only: saying so tells Drake they are not fed through
+        # from any input, so a subclass may read the station's outputs without an algebraic loop.
+        arm = {self.time_ticket(), self.abstract_state_ticket(self._traj_index)}
+        grip = {self.time_ticket(), self.abstract_state_ticket(self._grip_index)}
+        self.DeclareVectorOutputPort("arm_desired_state", 2 * self._nq, self._calc_arm, arm)
+        self.DeclareVectorOutputPort("gripper_width", 1, self._calc_width, grip)
+        self.DeclareVectorOutputPort("gripper_force", 1, self._calc_force, grip)
 
     def set_arm_trajectory(self, context: Context, trajectory: PiecewisePolynomial) -> None:
         """Replace the arm trajectory (absolute simulation time); it holds its end value afterwards."""

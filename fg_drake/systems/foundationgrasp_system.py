@@ -35,6 +35,7 @@ from fg_drake.perception.grounding import (
     ground_by_labels,
 )
 from fg_drake.perception.segmentation import Segment, oracle_segments, segment_objects
+from fg_drake.perception.self_filter import outside_hand
 from fg_drake.scenario import WorkspaceConfig
 from fg_drake.station.cameras import image_array, intrinsics
 from fg_drake.trials.tog_config import TogConfig
@@ -105,7 +106,9 @@ def square_crop(image: np.ndarray, segment: Segment, size: int, margin: float = 
 
 class FoundationGraspSystem(LeafSystem):
     """Inputs: ``color``, ``depth``, ``label`` (oracle modes), ``camera_pose`` (X_WB of the camera body, the
-    station's ``<camera>.pose``), ``instruction`` (str). Outputs: ``ranked_grasps`` (RankedGrasps), ``X_WG``
+    station's ``<camera>.pose``), ``gripper_pose`` (X_WG, the station's ``gripper.pose``) and ``gripper_width``
+    (the finger gap, ``gripper.measured_width``): the hand is cut out of the cloud before segmentation, since a
+    wrist camera sees its own fingers. ``instruction`` (str). Outputs: ``ranked_grasps`` (RankedGrasps), ``X_WG``
     (the best grasp; identity when there is none) and ``reject`` (bool).
 
     ``scorer`` is None for TAG (the sampler's score ranks the grasps and nothing is rejected).
@@ -129,6 +132,8 @@ class FoundationGraspSystem(LeafSystem):
         self.DeclareAbstractInputPort("depth", AbstractValue.Make(ImageDepth32F(w, h)))
         self.DeclareAbstractInputPort("label", AbstractValue.Make(ImageLabel16I(w, h)))
         self.DeclareAbstractInputPort("camera_pose", AbstractValue.Make(RigidTransform()))
+        self.DeclareAbstractInputPort("gripper_pose", AbstractValue.Make(RigidTransform()))
+        self.DeclareVectorInputPort("gripper_width", 1)
         self.DeclareAbstractInputPort("instruction", AbstractValue.Make(""))
         self._result = self.DeclareCacheEntry(
             description="ranked grasps",
@@ -171,6 +176,8 @@ class FoundationGraspSystem(LeafSystem):
         X_WC = self.GetInputPort("camera_pose").Eval(context) @ self._X_BC
         depth = image_array(self.GetInputPort("depth").Eval(context))
         cloud = crop(depth_to_cloud(depth, self._intrinsics, X_WC), self._workspace.min, self._workspace.max)
+        cloud = outside_hand(cloud, self.GetInputPort("gripper_pose").Eval(context),
+                             float(self.GetInputPort("gripper_width").Eval(context)[0]))
         if len(cloud) < MIN_CLOUD_POINTS:
             result.reason = "the camera sees almost nothing inside the workspace"
             return result

@@ -49,7 +49,6 @@ from fg_drake.trials.pick import (
 
 PERIOD = 0.05  # s between updates of the state machine
 OBSTACLE_GAP = 0.02  # m: segments closer than this to the target are taken as pieces of it, not obstacles
-OBSTACLE_SUPPORT = 0.10  # m: an obstacle's lowest point is at most this far above the table
 
 
 class Mode(enum.Enum):
@@ -131,8 +130,7 @@ class PlannerState:
 
 
 class Planner(CommandSource):
-    """Inputs: ``arm_state`` (station ``arm.state``), ``gripper_width`` (the measured finger gap, sampled: see
-    fg_drake.trials.tog), ``camera_pose`` (X_WB of the wrist camera body) and ``ranked_grasps``
+    """Inputs: ``arm_state`` (station ``arm.state``), ``gripper_width`` (the measured finger gap), ``camera_pose`` (X_WB of the wrist camera body) and ``ranked_grasps``
     (FoundationGraspSystem). Outputs (from CommandSource): ``arm_desired_state``, ``gripper_width``,
     ``gripper_force``.
 
@@ -250,9 +248,7 @@ class Planner(CommandSource):
         """Plan for the next option; on success start the transfer, after the last failure give up."""
         wall = time.perf_counter()
         view = s.views[-1]
-        table_z = self._setup.scenario.workspace.table_z
-        planning = s.planning or planning_with_obstacles(self._setup, obstacles(view.ranked, table_z),
-                                                         view.camera_position)
+        planning = s.planning or planning_with_obstacles(self._setup, obstacles(view.ranked), view.camera_position)
         rank, candidate = s.options[s.candidate_index]
         plan, why = plan_grasp(self._setup, candidate, planning, self._q(context))
         s = dc.replace(s, planning=planning, candidate_index=s.candidate_index + 1,
@@ -304,18 +300,16 @@ class Planner(CommandSource):
         return dc.replace(s, mode=mode, until=now, outcomes=(*s.outcomes, acted))
 
 
-def obstacles(ranked: RankedGrasps, table_z: float, gap: float = OBSTACLE_GAP,
-              support: float = OBSTACLE_SUPPORT) -> list[Segment]:
+def obstacles(ranked: RankedGrasps, gap: float = OBSTACLE_GAP) -> list[Segment]:
     """The perceived segments the transfer must avoid: every one but the target, which the straight approach
-    reaches on purpose, pieces within ``gap`` of it (clustering splits one long object, a trowel's blade and
-    handle, and boxed as obstacles they cover the target's own grasps), and segments that do not come down
-    to within ``support`` of the table: the wrist camera sees the hand's own fingers, which the
-    FoundationGraspSystem does not filter out, and a box around them blocks every pre-grasp."""
+    reaches on purpose, and pieces within ``gap`` of it (clustering splits one long object, a trowel's blade and
+    handle, and boxed as obstacles they cover the target's own grasps). The hand is not among the segments:
+    FoundationGraspSystem cuts it out of the cloud."""
     target = ranked.target
     near = None if target is None else cKDTree(target.points)
     kept = []
     for segment in ranked.segments:
-        if segment is target or segment.points[:, 2].min() > table_z + support:
+        if segment is target:
             continue
         if near is not None and near.query(segment.points, distance_upper_bound=gap)[0].min() <= gap:
             continue

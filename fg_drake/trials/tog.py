@@ -29,7 +29,7 @@ from pydrake.geometry import Meshcat
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.systems.analysis import SimulatorStatus
 from pydrake.systems.framework import DiagramBuilder, EventStatus
-from pydrake.systems.primitives import ConstantValueSource, ZeroOrderHold
+from pydrake.systems.primitives import ConstantValueSource
 
 from fg_drake.errors import FgDrakeError, ScenarioError
 from fg_drake.grasping.ground_truth import label_grasp, labeler_for
@@ -48,7 +48,7 @@ from fg_drake.systems.foundationgrasp_system import (
     RankedGrasps,
     SceneTruth,
 )
-from fg_drake.systems.planner import PERIOD, TERMINAL, Mode, Planner, PlannerState
+from fg_drake.systems.planner import TERMINAL, Mode, Planner, PlannerState
 from fg_drake.trials.pick import (
     CommandMaker,
     Sim,
@@ -369,6 +369,9 @@ def _make_commands(setup: TrialSetup, objects: list[SceneObject], draw: TrialDra
         for port in ("color", "depth", "label", "pose"):
             builder.Connect(station.diagram.GetOutputPort(f"wrist.{port}"),
                             system.GetInputPort("camera_pose" if port == "pose" else port))
+        for port in ("pose", "measured_width"):
+            builder.Connect(station.diagram.GetOutputPort(f"gripper.{port}"),
+                            system.GetInputPort("gripper_width" if port == "measured_width" else "gripper_pose"))
         text = builder.AddNamedSystem("instruction", ConstantValueSource(AbstractValue.Make(draw.instruction)))
         builder.Connect(text.get_output_port(), system.GetInputPort("instruction"))
         threshold = config.reject_threshold if resources.scorer is not None else -np.inf
@@ -377,10 +380,7 @@ def _make_commands(setup: TrialSetup, objects: list[SceneObject], draw: TrialDra
         builder.Connect(system.GetOutputPort("ranked_grasps"), planner.GetInputPort("ranked_grasps"))
         builder.Connect(station.diagram.GetOutputPort("arm.state"), planner.GetInputPort("arm_state"))
         builder.Connect(station.diagram.GetOutputPort("wrist.pose"), planner.GetInputPort("camera_pose"))
-        # Sampled like a real gripper's report; it also keeps the loop command -> width -> planner discrete.
-        width = builder.AddNamedSystem("gripper_width_sample", ZeroOrderHold(PERIOD, 1))
-        builder.Connect(station.diagram.GetOutputPort("gripper.measured_width"), width.get_input_port())
-        builder.Connect(width.get_output_port(), planner.GetInputPort("gripper_width"))
+        builder.Connect(station.diagram.GetOutputPort("gripper.measured_width"), planner.GetInputPort("gripper_width"))
         return planner
 
     return make
