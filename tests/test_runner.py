@@ -38,3 +38,10 @@ def test_rerun_resumes_without_repeating(tmp_path):
     assert sorted(json.loads(line)["trial"] for line in lines) == [0, 1]
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["settings"]["task_agnostic"]["trials"] == 2
+
+
+def test_method_override_needs_a_tog_scenario(tmp_path, capsys):
+    scenario = str(scenarios_dir() / "quickstart.yaml")
+    assert main(["run", scenario, "--method", "tag", "--out", str(tmp_path)]) == 2
+    assert "need a scenario with a tog section" in capsys.readouterr().err
+    assert not (tmp_path / "trials.jsonl").exists()

@@ -19,7 +19,7 @@ from fg_drake.scenario import Scenario, load_scenario
 from fg_drake.station.scene_objects import SceneObject
 from fg_drake.trials.pick import TrialSetup
 from fg_drake.trials.records import StageOutcome, TrialRecord, failure_mode, read_records
-from fg_drake.trials.report import failure_report, print_report
+from fg_drake.trials.report import failure_report, print_report, side_by_side
 from fg_drake.trials.tog import (
     _object_configs,
     class_pool,
@@ -150,6 +150,33 @@ def test_failure_report_counts_modes_and_orders_the_worst(tmp_path, capsys):
     assert "object not lifted (rose # cm)" in capsys.readouterr().out
     with pytest.raises(FgDrakeError, match="no trial records"):
         print_report(tmp_path / "missing")
+
+
+def test_compare_puts_methods_side_by_side(tmp_path, capsys):
+    for method, stage in (("foundationgrasp", None), ("tag", "perception")):
+        run = tmp_path / method
+        run.mkdir()
+        rows = [record(k, stage if k else None) for k in range(3)]
+        for row in rows:
+            row.setting = f"held_out_class/{method}"
+        (run / "trials.jsonl").write_text("".join(r.to_json() + "\n" for r in rows))
+    from fg_drake.trials.report_cli import register
+
+    parser = argparse.ArgumentParser()
+    register(parser.add_subparsers())
+    args = parser.parse_args(["compare", str(tmp_path / "foundationgrasp"), str(tmp_path / "tag"),
+                              "--out", str(tmp_path / "both")])
+    assert args.func(args) == 0
+    settings = json.loads((tmp_path / "both" / "summary.json").read_text())["settings"]
+    assert {k: v["success"] for k, v in settings.items()} == {"held_out_class/foundationgrasp": 3,
+                                                             "held_out_class/tag": 1}
+    assert (tmp_path / "both" / "summary.png").stat().st_size > 0
+    assert "held_out_class/tag" in capsys.readouterr().out
+    copy = tmp_path / "tag_again"
+    copy.mkdir()
+    (copy / "trials.jsonl").write_text((tmp_path / "tag" / "trials.jsonl").read_text())
+    with pytest.raises(FgDrakeError, match="trial 0 of held_out_class/tag is also in"):
+        side_by_side([tmp_path / "tag", copy])  # the same rows twice would count double
 
 
 def test_a_whole_tog_trial_in_physics(tmp_path):

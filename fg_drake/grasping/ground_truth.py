@@ -31,7 +31,11 @@ PATCH_TOLERANCE = 0.0015  # m: hits this far behind the first one still touch (p
 MIN_CLOSED_GAP = 0.001  # m: pads closer than this have squeezed past the object
 COLLISION_MARGIN = 0.0005  # m: hand boxes shrink by this so that grazing the surface is not a collision
 TABLE_CLEARANCE = 0.002  # m: how far above the table every hand box must stay
-PAD_RAYS = (5, 9)  # rays across the pad width (y_G) and along its length (z_G)
+# Pad rays are this far apart both ways, finer than the thinnest catalog part (a 1 mm spatula blade): a grid of
+# 5 x 9 (5.2 mm, 4.5 mm) missed 2 mm knife blades lying across the pad and, on a 1 cm mug handle, often let
+# one or two rays stand for a pad's patch, whose centroid then sat millimetres off the other pad's.
+RAY_PITCH = 0.0008  # m
+RAY_INSET = 0.95  # rays span this fraction of the pad, staying inside its edges
 SURFACE_SAMPLES = 4000
 BOX_SAMPLES = 4  # per axis: grid points inside each hand box tested for lying inside the object
 _HAND_BOX_NAMES = ("palm", "finger +x", "finger -x", "pad +x", "pad -x")
@@ -79,10 +83,15 @@ def _box_grid(box: gripper.Box, shrink: float) -> np.ndarray:
     return np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3) + box.center
 
 
+def _ray_rows(extent: float) -> np.ndarray:
+    """Evenly spaced ray coordinates across a pad extent, at most RAY_PITCH apart."""
+    half = RAY_INSET * extent / 2
+    return np.linspace(-half, half, int(np.ceil(2 * half / RAY_PITCH)) + 1)
+
+
 def _pad_ray_origins(width: float) -> tuple[np.ndarray, np.ndarray]:
     """Ray origins on the inner faces of the +x and -x pads, in G."""
-    y = np.linspace(-gripper.PAD_WIDTH / 2, gripper.PAD_WIDTH / 2, PAD_RAYS[0]) * 0.95
-    z = np.linspace(-gripper.PAD_LENGTH / 2, gripper.PAD_LENGTH / 2, PAD_RAYS[1]) * 0.95
+    y, z = _ray_rows(gripper.PAD_WIDTH), _ray_rows(gripper.PAD_LENGTH)
     yy, zz = (a.ravel() for a in np.meshgrid(y, z, indexing="ij"))
     face = np.column_stack([np.full_like(yy, width / 2), yy, zz])
     return face, face * np.array([-1.0, 1.0, 1.0])

@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 
 from fg_drake.errors import FgDrakeError
+from fg_drake.trials.tog_config import METHODS
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -14,6 +15,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--trials", type=int, help="number of trials (overrides trials.count)")
     parser.add_argument("--seed", type=int, help="random seed (overrides random_seed)")
     parser.add_argument("--out", type=Path, help="output folder (overrides trials.output_dir)")
+    parser.add_argument("--method", choices=METHODS, help="TOG scenarios: score with this method instead "
+                        "(overrides tog.method; the default output folder gets _METHOD appended)")
+    parser.add_argument("--checkpoint", help="TOG scenarios: the checkpoint of --method (overrides tog.checkpoint)")
     parser.add_argument("--meshcat", action="store_true", help="show the run live in meshcat (localhost)")
     parser.add_argument("--workers", type=int, default=1, help="run trials on a local Ray instance with N workers")
     parser.add_argument("--ray-address", help="run trials on an existing Ray cluster at HOST:PORT")
@@ -34,8 +38,13 @@ def _run(args: argparse.Namespace) -> int:
         overrides["trials.count"] = args.trials
     if args.seed is not None:
         overrides["random_seed"] = args.seed
+    for flag, key in (("method", "tog.method"), ("checkpoint", "tog.checkpoint")):
+        if getattr(args, flag) is not None:
+            overrides[key] = getattr(args, flag)
+    if any(key.startswith("tog.") for key in overrides) and load_scenario(args.scenario).tog is None:
+        raise FgDrakeError(f"{args.scenario}: --method / --checkpoint need a scenario with a tog section")
     scenario = load_scenario(args.scenario, overrides)
-    out_dir = args.out or Path(scenario.trials.output_dir)
+    out_dir = args.out or Path(scenario.trials.output_dir + (f"_{args.method}" if args.method else ""))
     meshcat = None
     if args.meshcat:
         meshcat = start_meshcat()

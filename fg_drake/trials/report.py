@@ -9,6 +9,7 @@ other failures in stage order. Each names its trial, seed and snapshot so it can
 
 from __future__ import annotations
 
+import json
 from collections import Counter
 from pathlib import Path
 
@@ -113,3 +114,33 @@ def save_wrist_snapshot(path: Path, rgb: np.ndarray, ranked, X_WB, camera, title
     figure.savefig(path, dpi=80, bbox_inches="tight")
     plt.close(figure)
     return path
+
+
+def side_by_side(run_dirs: list[Path], out_dir: Path | None = None, console: Console | None = None) -> dict:
+    """One tally table over several runs (say FoundationGrasp, TAG and GraspGPT on the same scenario and seed):
+    a row per setting/method. Refuses runs whose records overlap in setting/method and trial, since rows would
+    mix; ``out_dir`` gets the summary.json and the PNG."""
+    from fg_drake.trials.plots import plot_tally
+    from fg_drake.trials.tally import print_tally, tally
+
+    console = console or Console()
+    records, seen = [], {}
+    for run_dir in run_dirs:
+        path = Path(run_dir) / RECORDS_FILE
+        if not path.is_file():
+            raise FgDrakeError(f"{path}: no trial records (is {run_dir} a run folder written by `fg-drake run`?)")
+        for record in read_records(path):
+            key = (record.setting, record.trial)
+            if key in seen and seen[key] != path:
+                raise FgDrakeError(f"{path}: trial {record.trial} of {record.setting} is also in {seen[key]}")
+            seen[key] = path
+            records.append(record)
+    summary = {"runs": [str(d) for d in run_dirs], "settings": tally(sorted(records, key=lambda r: r.trial))}
+    title = "side by side: " + ", ".join(Path(d).name for d in run_dirs)
+    print_tally(summary["settings"], title, console)
+    if out_dir is not None:
+        out_dir = Path(out_dir)
+        out_dir.mkdir(parents=True, exist_ok=True)
+        (out_dir / "summary.json").write_text(json.dumps(summary, indent=2))
+        console.print(f"summary: {out_dir / 'summary.json'}\nplot: {plot_tally(summary['settings'], out_dir / 'summary.png', title)}")
+    return summary

@@ -1,4 +1,5 @@
-"""`fg-drake report RUN_DIR`: failure modes by count and the worst cases of a finished (or partial) run."""
+"""`fg-drake report RUN_DIR`: failure modes by count and the worst cases of a finished (or partial) run;
+`fg-drake compare RUN_DIR...`: the stage tallies of several runs in one table."""
 
 from __future__ import annotations
 
@@ -11,10 +12,22 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("run_dir", type=Path, help="run folder holding trials.jsonl (written by `fg-drake run`)")
     parser.add_argument("--worst", type=int, default=10, help="how many worst cases to list")
     parser.set_defaults(func=_report)
+    compare = subparsers.add_parser("compare", help="one stage-tally table over several runs (methods side by side)")
+    compare.add_argument("run_dirs", type=Path, nargs="+", help="run folders (e.g. the same scenario run with "
+                         "`fg-drake run --method M`)")
+    compare.add_argument("--out", type=Path, help="folder for the combined summary.json and summary.png")
+    compare.set_defaults(func=_compare)
 
 
 def _report(args: argparse.Namespace) -> int:
     from fg_drake.trials.report import print_report
 
     print_report(args.run_dir, args.worst)
+    return 0
+
+
+def _compare(args: argparse.Namespace) -> int:
+    from fg_drake.trials.report import side_by_side
+
+    side_by_side(args.run_dirs, args.out)
     return 0
