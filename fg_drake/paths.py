@@ -6,6 +6,7 @@ In a source checkout (editable install) they live at the repository root; in a w
 
 from __future__ import annotations
 
+import os
 from functools import cache
 from pathlib import Path
 
@@ -33,3 +34,11 @@ def scenarios_dir() -> Path:
 def package_data(*parts: str) -> Path:
     """A file inside the fg_drake Python package itself (knowledge base, annotation tables)."""
     return _PACKAGE_DIR.joinpath(*parts)
+
+
+def user_cache_dir() -> Path:
+    """fg_drake's cache root (derived data only: convex hulls, resting poses, LLM answers):
+    $FG_DRAKE_CACHE_DIR, else $XDG_CACHE_HOME/fg_drake, else ~/.cache/fg_drake."""
+    if os.environ.get("FG_DRAKE_CACHE_DIR"):
+        return Path(os.environ["FG_DRAKE_CACHE_DIR"]).expanduser()
+    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache").expanduser() / "fg_drake"

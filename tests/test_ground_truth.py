@@ -143,3 +143,23 @@ def test_labelling_25_grasps_for_all_tasks(catalog):
     labeler = GraspLabeler(mug)
     labels = [labeler.label_tasks(X, 0.085, TASKS, table_z_in_O=0.0) for X in poses]
     assert len(labels) == 25 and all(len(row) == 56 for row in labels)
+
+
+@pytest.mark.parametrize("blade_z_G", [-0.0011, 0.0, 0.0011, 0.0022])
+def test_pinch_across_a_2mm_blade_touches_the_blade(catalog, blade_z_G):
+    """A top-down pinch across a flat knife's blade (as the sampler's edge pinches are) meets the 2 mm blade
+    wherever it lies along the pads: the old 4.5 mm ray rows missed it when it sat between two (2.2 mm)."""
+    knife = catalog.generate("knife", 0)
+    spine, edge = knife.parts["blade_spine"].bounds, knife.parts["blade_edge"].bounds
+    thickness = spine[1, 2] - spine[0, 2]
+    assert thickness < 0.0026  # a real thin blade
+    x = spine[0, 0] + 0.25 * (spine[1, 0] - spine[0, 0])  # where both outline edges run straight
+    z_mid = (spine[0, 2] + spine[1, 2]) / 2
+    across = grasp([0, -1, 0], [0, 0, -1], [x, (edge[0, 1] + spine[1, 1]) / 2, z_mid + blade_z_G])
+    labeler = GraspLabeler(knife)
+    contact = labeler.contact(across, 0.05, table_z_in_O=None)  # the knife lies on stands, clear of the table
+    assert contact.stable, contact.reason
+    assert contact.touched_parts == {"blade_spine", "blade_edge"}
+    assert contact.closed_width == pytest.approx(spine[1, 1] - edge[0, 1], abs=0.001)
+    handover = labeler.label(contact, "handover")
+    assert not handover.positive and "blade_edge" in handover.reason  # the giver never holds the edge

@@ -75,7 +75,7 @@ def test_drake_parses_the_model_with_exact_mass_properties(cup, cup_sdf):
 
 
 def test_reexport_uses_the_hull_cache(tmp_path, monkeypatch):
-    monkeypatch.setenv("FG_DRAKE_CACHE", str(tmp_path / "cache"))
+    monkeypatch.setenv("FG_DRAKE_CACHE_DIR", str(tmp_path / "cache"))
     box = AnnotatedObject("brick", "0", {"whole": trimesh.creation.box([0.05, 0.03, 0.02])}, annotated=False)
     first = export_sdf(box, tmp_path / "a")
     assert len(list((tmp_path / "cache" / "coacd").glob("*.npz"))) == 1
@@ -91,7 +91,7 @@ def test_reexport_uses_the_hull_cache(tmp_path, monkeypatch):
 
 
 def test_a_crashing_decomposition_falls_back_to_the_convex_hull(tmp_path, monkeypatch):
-    monkeypatch.setenv("FG_DRAKE_CACHE", str(tmp_path / "cache"))
+    monkeypatch.setenv("FG_DRAKE_CACHE_DIR", str(tmp_path / "cache"))
     tried = []
     monkeypatch.setattr(sdf_export, "_decompose_isolated", lambda mesh, t, n, mode: tried.append(mode))
     torus = trimesh.creation.torus(major_radius=0.04, minor_radius=0.01)
@@ -215,3 +215,22 @@ def test_stable_poses_rest_on_the_table_with_the_centre_of_mass_over_the_support
         np.testing.assert_allclose(p_TScm[:2], 0.0, atol=1e-9)
         support = p_TV[p_TV[:, 2] < 1e-4, :2]
         assert Delaunay(support).find_simplex(p_TScm[:2]) >= 0  # statically stable: CoM over the support
+
+
+def test_stable_poses_are_computed_once_per_mesh_and_survive_a_torn_cache_file(cup, tmp_path, monkeypatch):
+    from fg_drake.objects import stable_poses as module
+
+    monkeypatch.setenv("FG_DRAKE_CACHE_DIR", str(tmp_path))
+    first = module.stable_poses(cup)
+    (stored,) = (tmp_path / "stable_poses").glob("*.npz")
+
+    def no_more(*args, **kwargs):
+        raise AssertionError("recomputed a cached mesh")
+
+    with monkeypatch.context() as patch:
+        patch.setattr(module.trimesh.poses, "compute_stable_poses", no_more)
+        again = module.stable_poses(cup)
+    assert [p for _, p in again] == [p for _, p in first]
+    np.testing.assert_allclose(np.array([X for X, _ in again]), np.array([X for X, _ in first]))
+    stored.write_bytes(stored.read_bytes()[:40])  # a write cut short
+    assert [p for _, p in module.stable_poses(cup)] == [p for _, p in first]

@@ -21,18 +21,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from fg_drake.errors import FgDrakeError
+from fg_drake.paths import user_cache_dir
 
 log = logging.getLogger(__name__)
 
 DEFAULT_API_KEY_ENV = "FG_DRAKE_LLM_API_KEY"
 _RETRY_STATUSES = frozenset({408, 409, 425, 429, 500, 502, 503, 504})
-
-
-def user_cache_dir() -> Path:
-    """fg_drake's cache root: $FG_DRAKE_CACHE_DIR, else $XDG_CACHE_HOME/fg_drake, else ~/.cache/fg_drake."""
-    if os.environ.get("FG_DRAKE_CACHE_DIR"):
-        return Path(os.environ["FG_DRAKE_CACHE_DIR"]).expanduser()
-    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache").expanduser() / "fg_drake"
 
 
 @dataclass(frozen=True)

@@ -132,8 +132,13 @@ def plan_primitive(scene: TaskScene, X_WO: RigidTransform, X_OG: RigidTransform,
     task = config.task
     c = scene.container
     if task == "bean_pouring":
+        # The mug tilts away from its handle, turned about the vertical first so that it pours toward the robot's
+        # base: the hand on the handle then tips it from the bowl's far side. Poured away from the base, a
+        # handle held from above puts the wrist under the tilted mug, beyond the Gen3's reach (no IK along the
+        # tilt for pour directions within about 65 deg of the outward one).
+        d = _horizontal(ROBOT_BASE_W - X_WR.translation())
+        R_WO = _yaw_taking(R_WO @ (work_O - hold_O), d) @ R_WO
         mouth_O = np.array([*work_O[:2], scene.tool_object.parts["body"].bounds[1, 2]])
-        d = _horizontal(R_WO @ (work_O - hold_O))  # tilt away from the handle
         height = float(scene.tool_object.parts["body"].bounds[1, 2])  # the mug's bottom must clear the rim
         pivot = X_WR.translation() + [0, 0, c.floor + c.depth + height + 0.01]
         motion.move_to("above bowl", _posed(R_WO, mouth_O, pivot - 0.02 * d))

@@ -28,6 +28,7 @@ import trimesh
 
 from fg_drake.errors import FgDrakeError
 from fg_drake.objects.model import AnnotatedObject
+from fg_drake.paths import user_cache_dir
 from fg_drake.vocabulary import slug
 
 FRICTION = 0.5  # object-surface Coulomb friction; the ground-truth friction cone uses the same value
@@ -82,10 +83,7 @@ def part_table(obj: AnnotatedObject) -> list[PartEntry]:
 
 
 def _cache_dir() -> Path:
-    root = os.environ.get("FG_DRAKE_CACHE") or os.path.join(
-        os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "fg_drake"
-    )
-    return Path(root) / "coacd"
+    return user_cache_dir() / "coacd"
 
 
 def _save_hulls(path: Path, pieces: list[tuple[np.ndarray, np.ndarray]]) -> None:

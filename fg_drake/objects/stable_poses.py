@@ -2,10 +2,15 @@
 
 from __future__ import annotations
 
+import hashlib
+import os
+import zipfile
+
 import numpy as np
 import trimesh
 
 from fg_drake.objects.model import AnnotatedObject
+from fg_drake.paths import user_cache_dir
 
 
 def stable_poses(obj: AnnotatedObject, n_max: int = 5, seed: int = 0) -> list[tuple[np.ndarray, float]]:
@@ -18,9 +23,7 @@ def stable_poses(obj: AnnotatedObject, n_max: int = 5, seed: int = 0) -> list[tu
     if n_max < 1:
         raise ValueError(f"n_max must be positive, got {n_max}")
     mesh = obj.combined_mesh()
-    transforms, probabilities = trimesh.poses.compute_stable_poses(
-        mesh, center_mass=mesh.center_mass, seed=seed
-    )
+    transforms, probabilities = _drop_poses(mesh, seed)
     order = np.argsort(-np.asarray(probabilities), kind="stable")[:n_max]
     if len(order) == 0:  # degenerate hull (no facet to rest on): keep the canonical pose
         return [(_resting(mesh, np.eye(4)), 1.0)]
@@ -35,3 +38,25 @@ def _resting(mesh: trimesh.Trimesh, X_TO: np.ndarray) -> np.ndarray:
     X[:2, 3] -= p_TScm[:2]
     X[2, 3] -= float(trimesh.transform_points(mesh.vertices, X)[:, 2].min())
     return X
+
+
+def _drop_poses(mesh: trimesh.Trimesh, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """trimesh's stable poses and probabilities, kept on disk by the mesh's content: they take seconds per
+    mesh, and every trial's scene and every grounding prototype needs them."""
+    digest = hashlib.sha256()
+    for part in (mesh.vertices, mesh.faces, mesh.center_mass):
+        digest.update(np.ascontiguousarray(part).tobytes())
+    digest.update(f"{seed} {trimesh.__version__}".encode())
+    path = user_cache_dir() / "stable_poses" / f"{digest.hexdigest()}.npz"
+    try:
+        with np.load(path) as stored:
+            return stored["transforms"], stored["probabilities"]
+    except (OSError, KeyError, ValueError, zipfile.BadZipFile):  # not cached yet, or a torn file: compute again
+        pass
+    transforms, probabilities = trimesh.poses.compute_stable_poses(mesh, center_mass=mesh.center_mass, seed=seed)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f"{path.stem}.{os.getpid()}.tmp.npz")
+    np.savez(tmp, transforms=np.asarray(transforms, dtype=float).reshape(-1, 4, 4),
+             probabilities=np.asarray(probabilities, dtype=float))
+    tmp.replace(path)
+    return transforms, probabilities

@@ -37,7 +37,8 @@ from fg_drake.knowledge.templates import TEMPLATES, instruction
 from fg_drake.learning.baselines import KnownConcepts
 from fg_drake.objects.annotations import compatible_tasks, task_rule
 from fg_drake.objects.catalog import instances_per_class, list_classes
-from fg_drake.perception.grounding import ClipFeatures, segment_owner
+from fg_drake.paths import user_cache_dir
+from fg_drake.perception.grounding import ClipFeatures, class_prototypes, segment_owner
 from fg_drake.scenario import ObjectConfig, PlacementConfig
 from fg_drake.station.build import Station
 from fg_drake.station.cameras import image_array
@@ -127,13 +128,21 @@ def _resources(method: str, checkpoint: Path | None, text_cache: Path, clip_path
 
 
 def tog_resources(setup: TrialSetup) -> TogResources:
-    """The run's scorer, training vocabulary and CLIP model, loaded once per process."""
+    """The run's scorer, training vocabulary and CLIP model, loaded once per process; with geometric grounding,
+    the shape prototypes of every class the run may name are built now, so that a trial's perception time is
+    perception (as the knowledge is cached, so is what the robot knows about its classes' shapes)."""
     config = tog_config(setup)
     needs_checkpoint = config.method != "tag" or config.classes_from != "list" or config.tasks_from != "list"
     checkpoint = checkpoint_path(config) if needs_checkpoint else None
-    text_cache = Path(config.text_cache).expanduser() if config.text_cache else setup.cache_dir / "text_cache"
+    text_cache = Path(config.text_cache).expanduser() if config.text_cache else user_cache_dir() / "text"
     clip = config.clip_path if config.grounding == "clip" else ""
-    return _resources(config.method, checkpoint, text_cache, clip, config.clip_model)
+    resources = _resources(config.method, checkpoint, text_cache, clip, config.clip_model)
+    if config.grounding == "geometry":
+        catalog = set(list_classes())
+        for name in class_pool(config, resources.known):
+            if name in catalog:  # a class without catalog geometry is a recorded grounding failure
+                class_prototypes(name)
+    return resources
 
 
 def class_pool(config: TogConfig, known: KnownConcepts | None) -> list[str]:

@@ -48,7 +48,7 @@ class TogConfig:
     second_view: bool = False  # look again from ``second_eye`` when the first view finds no target grasp
     second_eye: list[float] = dc.field(default_factory=lambda: [0.32, 0.22, 0.52])
     crop_pixels: int = 64  # side of the square colour crop the evaluator sees: the size its checkpoint trained on
-    text_cache: str = ""  # encoded knowledge on disk; empty: the run's cache folder
+    text_cache: str = ""  # encoded knowledge on disk; empty: $FG_DRAKE_CACHE_DIR/text, shared by runs
 
 
 def _pool_check(where: str, source: str, names: list[str], key: str) -> None:
