@@ -121,9 +121,9 @@ def side_by_side(run_dirs: list[Path], out_dir: Path | None = None, console: Con
     a row per setting/method. Refuses runs whose records overlap in setting/method and trial, since rows would
     mix; ``out_dir`` gets the summary.json and the PNG."""
     from fg_drake.trials.plots import plot_tally
-    from fg_drake.trials.tally import print_tally, tally
+    from fg_drake.trials.tally import print_tally, tally, wide_console
 
-    console = console or Console()
+    console = console or wide_console()
     records, seen = [], {}
     for run_dir in run_dirs:
         path = Path(run_dir) / RECORDS_FILE

@@ -17,7 +17,7 @@ from fg_drake.trials.distributed import run_on_ray
 from fg_drake.trials.pick import TrialSetup, run_pick_trial
 from fg_drake.trials.plots import plot_tally
 from fg_drake.trials.records import TrialRecord, append_record, read_records
-from fg_drake.trials.tally import print_tally, tally
+from fg_drake.trials.tally import print_tally, tally, wide_console
 
 RECORDS_FILE, SUMMARY_FILE, PLOT_FILE = "trials.jsonl", "summary.json", "summary.png"
 
@@ -64,7 +64,7 @@ def run_trials(
     With ``workers`` > 1 or a ``ray_address`` the trials run on Ray; ``overrides`` are the ones the scenario was
     loaded with, so that every worker loads the same scenario.
     """
-    console = console or Console()
+    console = console or wide_console()
     check_workers(workers, ray_address)
     distributed = workers > 1 or ray_address is not None
     if distributed and meshcat is not None:

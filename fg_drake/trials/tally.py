@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import sys
 from collections import Counter
 
 from rich.console import Console
 from rich.table import Table
 
 from fg_drake.trials.records import STAGES, TrialRecord, failure_mode
+
+LOG_WIDTH = 132  # characters: a table written to a log file keeps "setting/method" names and cells on one line
 
 
 def tally(records: list[TrialRecord]) -> dict:
@@ -43,12 +46,17 @@ def tally(records: list[TrialRecord]) -> dict:
     return summary
 
 
+def wide_console() -> Console:
+    """A rich Console that, written to a file or pipe, is LOG_WIDTH wide instead of rich's 80."""
+    return Console(width=None if sys.stdout.isatty() else LOG_WIDTH)
+
+
 def print_tally(summary: dict, title: str, console: Console | None = None) -> None:
     """One row per setting, one column per stage: passes / trials (percent)."""
-    console = console or Console()
+    console = console or wide_console()
     stages = [s for s in STAGES if any(s in entry["stages"] for entry in summary.values())]
     table = Table(title=title)
-    table.add_column("setting")
+    table.add_column("setting", no_wrap=True)
     for stage in stages:
         table.add_column(stage.capitalize(), justify="right")
     table.add_column("Success", justify="right")
