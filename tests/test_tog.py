@@ -27,6 +27,7 @@ from fg_drake.trials.tog import (
     draw_trial,
     run_tog_trial,
     task_pool,
+    tog_resources,
 )
 from fg_drake.trials.tog_config import TogConfig, check_tog_config
 
@@ -177,6 +178,23 @@ def test_compare_puts_methods_side_by_side(tmp_path, capsys):
     (copy / "trials.jsonl").write_text((tmp_path / "tag" / "trials.jsonl").read_text())
     with pytest.raises(FgDrakeError, match="trial 0 of held_out_class/tag is also in"):
         side_by_side([tmp_path / "tag", copy])  # the same rows twice would count double
+
+
+def test_tog_resources_build_the_grounding_prototypes_of_the_pool_up_front(tmp_path):
+    from fg_drake.perception.grounding import class_prototypes
+
+    scenario = Scenario()
+    scenario.source_path = str(tmp_path / "tog.yaml")
+    scenario.tog = TogConfig(method="tag", classes_from="list", classes=["mug", "toaster"], tasks_from="list",
+                             tasks=["pour"])
+    setup = TrialSetup.create(scenario, tmp_path / "cache")
+    class_prototypes.cache_clear()
+    tog_resources(setup)
+    assert class_prototypes.cache_info().currsize == 1  # the mug; a toaster has no catalog geometry to ground by
+    scenario.tog = dc.replace(scenario.tog, grounding="oracle")
+    class_prototypes.cache_clear()
+    tog_resources(setup)
+    assert class_prototypes.cache_info().currsize == 0
 
 
 def test_a_whole_tog_trial_in_physics(tmp_path):
