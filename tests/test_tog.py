@@ -14,7 +14,7 @@ from fg_drake.learning.baselines import KnownConcepts
 from fg_drake.objects.annotations import compatible_tasks
 from fg_drake.objects.catalog import generate
 from fg_drake.objects.stable_poses import stable_poses
-from fg_drake.paths import scenarios_dir
+from fg_drake.paths import models_dir, scenarios_dir
 from fg_drake.scenario import Scenario, load_scenario
 from fg_drake.station.scene_objects import SceneObject
 from fg_drake.trials.pick import TrialSetup
@@ -238,3 +238,20 @@ def test_a_tog_trial_runs_through_the_planner_to_the_hold(tmp_path):
     if result.success:
         assert result.details["rise"] >= scenario.trials.lift_success_height
         assert result.sim_seconds > scenario.trials.settle_seconds + scenario.trials.hold_seconds
+
+
+@pytest.mark.parametrize("path", sorted((models_dir() / "checkpoints").glob("*.pt")), ids=lambda p: p.name)
+def test_shipped_checkpoints_load_and_their_cards_name_what_they_never_saw(path):
+    """Each shipped checkpoint loads with weights_only and has a model card; the classes or tasks the card
+    says it never saw are truly absent from its training vocabulary."""
+    import re
+
+    from fg_drake.learning.checkpoint import load_checkpoint
+
+    meta = load_checkpoint(path)["meta"]
+    card = path.with_suffix(".md").read_text()
+    assert path.name in card and meta["method"] in card.lower()
+    kind, names = re.search(r"Held-out test (classes|tasks) the model never saw\*\*: ([^.]+)\.", card).groups()
+    unseen = {name.strip() for name in names.replace("\n", " ").split(",")}
+    known = KnownConcepts.from_dict(meta["known"])
+    assert len(unseen) >= 5 and not unseen & set(known.classes if kind == "classes" else known.tasks)
