@@ -250,3 +250,39 @@ def test_edge_pinches_close_across_a_flat_bar() -> None:
         widest = 0.02 / np.cos(turn) + 2 * config.extent_radius * np.tan(turn) + config.segment_voxel
         assert 0.02 - config.segment_voxel <= np.linalg.norm(c.contacts[1] - c.contacts[0]) <= widest
         assert c.position[2] - gripper.PAD_LENGTH / 2 >= TABLE_Z + config.table_clearance
+
+
+def inferred_pinches_on(mesh: trimesh.Trimesh, seed: int = 0) -> tuple[list[GraspCandidate], GraspLabeler]:
+    """The single-view candidates on ``mesh`` alone whose far contact is inferred (no edge pinches), and a
+    ground-truth labeller of the mesh."""
+    cloud, segments = view_of(mesh)
+    candidates = AntipodalSampler().sample_all(
+        segments[1].points, segments[1].normals, cloud.points, TABLE_Z, np.random.default_rng(seed)
+    )
+    labeler = GraspLabeler(AnnotatedObject("cylinder", "0", {"whole": mesh}))
+    return [c for c in candidates if c.inferred and not c.edge], labeler
+
+
+def test_inferred_far_pad_clears_the_hidden_back_of_a_lying_cylinder() -> None:
+    """A 7 cm cylinder lying down (a mug or bottle on its side): the single view ends ~0.3 r short of the far
+    wall. The near pad keeps width_margin / 2 from the seen seed and the far pad gets the rest of far_margin,
+    so the pads close on the object instead of landing on its hidden back."""
+    config = SamplerConfig()
+    pinches, labeler = inferred_pinches_on(scenes.lying_handle(0.035, 0.12, (0.0, 0.0), yaw_deg=60.0))
+    assert len(pinches) >= 50
+    for c in pinches:
+        near_face = c.position - c.width / 2 * c.closing_axis
+        assert (c.contacts[0] - near_face) @ c.closing_axis == pytest.approx(config.width_margin / 2)
+        d = np.linalg.norm(c.contacts[1] - c.contacts[0])
+        assert c.width == pytest.approx(min(gripper.MAX_OPENING, d + config.far_margin))
+    reasons = [labeler.contact(c.X_WG, c.width).reason for c in pinches]
+    assert np.mean(["+x collides" in r or "+x is inside" in r for r in reasons]) <= 0.1
+    assert np.mean([r == "stable" for r in reasons]) >= 0.6
+
+
+def test_inferred_pinches_of_an_upright_cylinder_stay_stable() -> None:
+    """A 6 cm upright cylinder seen from one side: the far pad, moved out by the far slack, still closes on
+    its hidden back (no far-side collision), and the pinches are stable."""
+    pinches, labeler = inferred_pinches_on(scenes.upright_cylinder(0.03, 0.10, (0.0, 0.0)))
+    assert len(pinches) >= 50
+    assert np.mean([labeler.contact(c.X_WG, c.width).stable for c in pinches]) >= 0.8

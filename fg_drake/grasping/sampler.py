@@ -16,8 +16,8 @@ Steps (all batched in numpy):
      horizontal part of a: the axis must tilt less than the friction cone from the horizontal, and that
      contact's quality is discounted by ``inferred_discount``.
    The contact distance d must satisfy ``min_contact_distance`` <= d <= MAX_OPENING - ``width_margin``;
-   the opening is d + ``width_margin`` (seen) or min(MAX_OPENING, d + ``inferred_margin``) (inferred: the
-   unseen back may lie further out than the visible extent).
+   the opening is d + ``width_margin`` (seen) or min(MAX_OPENING, d + ``far_margin``) (inferred: the
+   unseen back may lie further out than the visible extent, by ~0.3 r on a cylinder lying down).
    Step 2 takes only seeds whose normal is more than ``edge_normal_deg`` from +z_W: an up-facing seed's
    inward normal points into the table, so it seeds an edge pinch instead (2b).
 2b. Edge pinch (low objects lying flat: knives, spoons, spatulas): the closing axis is horizontal, across
@@ -33,7 +33,9 @@ Steps (all batched in numpy):
    evenly spread with a random offset per contact pair. An edge pinch approaches straight down.
 4. Pad depth: G is first at the contacts' midpoint; it then slides along z_G to put the pads over the
    segment points seen between them, no lower than the table clearance allows, and by at most half a
-   pad less ``pad_edge_margin`` (the contacts stay on the pads).
+   pad less ``pad_edge_margin`` (the contacts stay on the pads). Last it moves along x_G so that the near
+   pad keeps ``width_margin`` / 2 from the seen seed and the rest of the opening lies beyond the far
+   contact (all of ``far_margin`` less that, for an inferred one).
 4b. Edge pinch depth: the pads' upper ends ``pad_edge_margin`` above the highest point between the walls,
    raised until every hand box is ``table_clearance`` above the table; the walls must still reach
    ``pad_edge_margin`` up the pads (partial pad overlap: on a 1.5 cm knife handle the pads' lower 10 mm
@@ -74,7 +76,14 @@ class SamplerConfig:
     edge_radius: float = 0.02  # m, neighbourhood whose horizontal spread gives an edge pinch's closing axis
     friction: float = 0.5  # Coulomb mu; friction cone half-angle atan(mu) = 26.6 deg
     width_margin: float = 0.010  # opening beyond a seen contact distance (5 mm clearance per pad)
-    inferred_margin: float = 0.020  # opening beyond an inferred contact distance
+    inferred_margin: float = 0.020  # opening beyond an edge pinch's inferred walls
+    # Opening beyond an inferred far contact, all of it on the far side (the near pad keeps width_margin / 2
+    # from the seen seed): the hidden back of a round object lies beyond its visible extent, ~0.3 r for a
+    # cylinder lying down, up to r for an upright one seen along the axis. 0.04 gave the most stable top-1
+    # in bench_sampler_stability.py (0.02 / 0.03 / 0.04: 0.65 / 0.70 / 0.70, all candidates 0.52 / 0.59 /
+    # 0.59); requiring it to fit in the stroke instead of capping the opening left 3 of 40 objects without
+    # candidates.
+    far_margin: float = 0.040
     min_contact_distance: float = 0.005  # thinner pairs are noise, not objects
     contact_radius: float = 0.003  # radius about the axis ray in which a seen opposite point counts
     extent_radius: float = 0.011  # half-width of the slab for the inferred extent (half a pad width)
@@ -281,6 +290,7 @@ class AntipodalSampler:
 
         seen = np.isfinite(seen_t)
         distance = np.where(seen, seen_t, inferred_t)
+        margin = np.where(seen, cfg.width_margin, cfg.far_margin)
         seed_quality = 1.0 - np.arccos(np.clip(np.sum(inward * axis, axis=1), -1, 1)) / cfg.cone
         far_cos = np.clip(cos_far[np.arange(len(seed)), far_id], -1, 1)
         far_quality = np.where(
@@ -292,9 +302,7 @@ class AntipodalSampler:
             & (seed_quality >= 0)
             & (far_quality >= 0)
         )
-        opening = np.where(
-            seen, distance + cfg.width_margin, np.minimum(gripper.MAX_OPENING, distance + cfg.inferred_margin)
-        )
+        opening = np.minimum(gripper.MAX_OPENING, distance + margin)
         count = int(ok.sum())
         return _Pairs(
             seed[ok],
@@ -413,6 +421,10 @@ class AntipodalSampler:
         limit = gripper.PAD_LENGTH / 2 - cfg.pad_edge_margin
         shift = np.clip(np.minimum(shift, room / descent), -limit, limit)
         X_WG[:, :3, 3] += shift[:, None] * X_WG[:, :3, 2]
+        # The near pad keeps width_margin / 2 from the seen seed; the rest of the opening goes to the far side,
+        # where an inferred wall may lie further out than the visible extent (0 for a seen pair).
+        far_slack = (pairs.opening - pairs.distance - cfg.width_margin) / 2
+        X_WG[:, :3, 3] += far_slack[pair_ids, None] * X_WG[:, :3, 0]
         return X_WG, pair_ids
 
     def _pad_shift(
