@@ -169,8 +169,8 @@ def test_mug_cleaning_scrubs_level_arcs_on_the_wall(tmp_path: Path):
 
 @pytest.mark.parametrize("task", ["bean_scooping", "ingredients_mixing"])
 def test_spoon_tasks_turn_the_spoon_for_reach(task, tmp_path: Path):
-    """Scooping slides the bowl away from the robot's base; stirring leans it toward the base, so the hand above
-    the pot points away from it."""
+    """Both lean the bowl toward the robot's base (the scoop pushes toward the near wall), so the hand above the
+    pot points away from it."""
     config = ManipulationConfig(task=task, tool="wooden spoon", tool_instance=0, receptacle="pot")
     scene = build_task_scene(config, np.random.default_rng(0), tmp_path)
     X_OG = _top_grasp(scene, ("handle",))
@@ -180,9 +180,8 @@ def test_spoon_tasks_turn_the_spoon_for_reach(task, tmp_path: Path):
     u = X_WO.rotation() @ (scene.tool_object.parts["bowl"].centroid - scene.tool_object.parts["handle"].centroid)
     outward = scene.X_WR.translation()[:2] / np.linalg.norm(scene.X_WR.translation()[:2])
     lean = u[:2] @ outward / np.linalg.norm(u[:2])
-    assert lean > 0.99 if task == "bean_scooping" else lean < -0.99
-    if task == "ingredients_mixing":
-        assert X_WG.rotation().matrix()[:2, 2] @ outward > 0.5
+    assert lean < -0.99
+    assert X_WG.rotation().matrix()[:2, 2] @ outward > 0.5
 
 
 # --- scripted good and bad executions -------------------------------------------------------------------------

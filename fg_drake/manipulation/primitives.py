@@ -23,12 +23,17 @@ from fg_drake.manipulation.scenes import (
     WALL,
     TaskScene,
 )
+from fg_drake.manipulation.scoop import SpoonInPot, hand_corners_O, hull_vertices
 
 _Z = np.array([0.0, 0.0, 1.0])
 APPROACH_CLEARANCE = 0.08  # m above the effect point before descending
 PRESS_DEPTH = 0.008  # m the working part is pushed into a surface it scrubs (the arm and the grip give way some)
 ROBOT_BASE_W = np.zeros(3)  # the Gen3's base is welded at W's origin (fg_drake.scenario's default directives)
 MUG_STROKE_BELOW_RIM = 0.03  # m: the brush scrubs the mug's outer wall this far below the rim
+SCOOP_LOW = 0.003  # m: the spoon bowl's lowest point above the pot's floor while it pushes the beans
+SCOOP_SLIDE = 0.07  # m: the push starts with the bowl's tip this far short of the wall ahead, and ends at it
+SCOOP_LIFT = 0.05  # m: the bowl's lowest point ends this far above the rim (10 cm: no IK at the top for a grasp)
+SCOOP_LEVEL = np.radians(-6.0)  # on the way up the bowl levels to this pitch (its tip slightly up) at most
 
 
 @dc.dataclass
@@ -41,6 +46,7 @@ class Segment:
     free: bool = False  # a free-space move: plan around obstacles to the last pose
     hold_seconds: float = 0.0  # wait at the end
     grip_force: float | None = None  # N commanded from the start of this segment (None: keep)
+    precise: bool = False  # a contact motion whose depth matters: IK within tighter tolerances (trial.PRECISE)
 
 
 @dc.dataclass
@@ -121,6 +127,27 @@ def _yaw_taking(a: np.ndarray, b: np.ndarray) -> RotationMatrix:
     return RotationMatrix.MakeZRotation(float(np.arctan2(np.cross(h, d) @ _Z, h @ d)))
 
 
+def _scoop(motion: ToolMotion, scene: TaskScene, R_WO: RotationMatrix, u_O: np.ndarray, floor_W: np.ndarray) -> None:
+    """Push the beans across the pot's floor against the wall ahead of the bowl and lift them up that wall
+    (fg_drake.manipulation.scoop): each pose at the least bowl-down pitch whose handle and hand clear the rim
+    behind, the bowl's lowest point SCOOP_LOW above the floor, then levelling on the way up until the bowl is
+    SCOOP_LIFT above the rim."""
+    c, parts = scene.container, scene.tool_object.parts
+    clear_O = np.concatenate([hull_vertices(parts["handle"]), hand_corners_O(motion.X_OG)])
+    spoon = SpoonInPot(R_WO, u_O, hull_vertices(parts["bowl"]), clear_O, floor_W, c)
+    reaches = np.linspace(c.inner_radius - SCOOP_SLIDE, c.inner_radius, 6)  # the wall pulls the last ones back
+    start = spoon.pose(spoon.least_pitch(SCOOP_LOW, reaches[0]), SCOOP_LOW, reaches[0])
+    above = RigidTransform(start.rotation(), start.translation() + [0, 0, c.depth + APPROACH_CLEARANCE])
+    motion.move_to("above pot", above)
+    motion.line("dip", start.translation(), speed=0.3, precise=True)
+    motion.through("scoop", [spoon.pose(spoon.least_pitch(SCOOP_LOW, r), SCOOP_LOW, r) for r in reaches[1:]],
+                   speed=0.15, precise=True)
+    lows = np.linspace(SCOOP_LOW, c.depth + SCOOP_LIFT, 9)[1:]
+    wall = c.inner_radius
+    motion.through("lift", [spoon.pose(spoon.least_pitch(z, wall, SCOOP_LEVEL), z, wall) for z in lows], speed=0.15)
+    motion.hold("show", 0.5)
+
+
 def plan_primitive(scene: TaskScene, X_WO: RigidTransform, X_OG: RigidTransform, X_WR: RigidTransform | None,
                    hold_force: float) -> list[Segment]:
     """The task's segments, from the held tool's pose ``X_WO`` and the receptacle's pose ``X_WR``."""
@@ -147,25 +174,17 @@ def plan_primitive(scene: TaskScene, X_WO: RigidTransform, X_OG: RigidTransform,
         motion.rotate_about("untilt", pivot, np.cross(_Z, d), -np.deg2rad(config.pour_tilt_deg), steps=4)
     elif task in ("bean_scooping", "ingredients_mixing"):
         # Scooping and stirring work in any direction about the pot's axis; the spoon is turned about the vertical
-        # so that the arm reaches out from its base instead of folding back: the scoop slides the bowl away from
-        # the robot (the hand, above the handle, stays on the near side); the stir leans the bowl toward the robot
-        # (the hand, nearly level above the pot, then points away from it).
+        # so that the arm reaches out from its base instead of folding back: both lean the bowl toward the robot,
+        # so that the hand on the handle, beyond the pot, points away from the base. (A scoop pushing away from the
+        # base, pitched 35-45 deg, points the hand back at the base: no IK above the pot for the measured grasp.)
         u = R_WO @ (work_O - hold_O)  # handle -> bowl
         outward = X_WR.translation() - ROBOT_BASE_W
-        R_WO = _yaw_taking(u, outward if task == "bean_scooping" else -outward) @ R_WO
+        R_WO = _yaw_taking(u, -outward) @ R_WO
         u = R_WO @ (work_O - hold_O)
         floor = X_WR.translation() + [0, 0, c.floor]
         rim = c.floor + c.depth
         if task == "bean_scooping":
-            tilt = rotation_taking(u, _horizontal(u) * np.cos(0.6) - _Z * np.sin(0.6)) @ R_WO
-            motion.move_to("above pot", _posed(tilt, work_O, floor + [0, 0, rim + APPROACH_CLEARANCE]))
-            start = floor - 0.03 * _horizontal(u) + [0, 0, 0.012]
-            motion.line("dip", _posed(tilt, work_O, start).translation(), speed=0.3)
-            level = rotation_taking(u, _horizontal(u) * np.cos(0.15) + _Z * np.sin(0.15)) @ R_WO
-            motion.line("scoop", _posed(level, work_O, start + 0.05 * _horizontal(u) + [0, 0, 0.01]).translation(),
-                        R_WO=level, speed=0.2)
-            motion.line("lift", _posed(level, work_O, floor + [0, 0, rim + 0.10]).translation(), speed=0.2)
-            motion.hold("show", 0.5)
+            _scoop(motion, scene, R_WO, work_O - hold_O, floor)
         else:
             down = rotation_taking(u, -_Z * np.cos(0.3) + _horizontal(u) * np.sin(0.3)) @ R_WO
             ring = 0.45 * c.inner_radius

@@ -44,6 +44,10 @@ from fg_drake.trials.pick import (
 from fg_drake.trials.records import TrialRecord
 
 SETTLE_AFTER = 0.5  # s simulated after the primitive before the check decides (beans come to rest)
+# IK tolerances of a precise segment (Segment.precise): within the planning ones (3 mm, 2 deg) the local solver
+# stops at their edge, and 2 deg over the 15-20 cm from a spoon's grasp to its bowl held the bowl 12 mm above a
+# floor it was to skim at 3 mm (measured), over the beans.
+PRECISE = {"position_tolerance": 0.001, "orientation_tolerance": np.deg2rad(0.5)}
 MAX_SEGMENT_DISTANCE = 0.10  # m: a segment centroid farther than this from the tool's placement is not the tool
 
 
@@ -139,7 +143,7 @@ def plan_segments(
         waypoints = [q]
         for X_WG in segment.X_WG:
             q_next = solve_grasp_frame_ik(model, X_WG, waypoints[-1], min_distance=None, finger_gap=finger_gap,
-                                          allow_flip=False, **tolerances)
+                                          allow_flip=False, **(PRECISE if segment.precise else tolerances))
             if q_next is None:
                 return None, f"no IK solution along '{segment.name}'"
             waypoints.append(q_next)
