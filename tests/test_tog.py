@@ -173,11 +173,14 @@ def test_compare_puts_methods_side_by_side(tmp_path, capsys):
                                                              "held_out_class/tag": 1}
     assert (tmp_path / "both" / "summary.png").stat().st_size > 0
     assert "held_out_class/tag" in capsys.readouterr().out
-    copy = tmp_path / "tag_again"
-    copy.mkdir()
-    (copy / "trials.jsonl").write_text((tmp_path / "tag" / "trials.jsonl").read_text())
-    with pytest.raises(FgDrakeError, match="trial 0 of held_out_class/tag is also in"):
-        side_by_side([tmp_path / "tag", copy])  # the same rows twice would count double
+    again = tmp_path / "tag_again"  # the same setting run again (after a change): its own row
+    again.mkdir()
+    (again / "trials.jsonl").write_text((tmp_path / "tag" / "trials.jsonl").read_text())
+    both = side_by_side([tmp_path / "tag", again])["settings"]
+    assert {k: v["trials"] for k, v in both.items()} == {f"held_out_class/tag ({tmp_path / 'tag'})": 3,
+                                                         f"held_out_class/tag ({again})": 3}
+    with pytest.raises(FgDrakeError, match="no trial records"):
+        side_by_side([tmp_path / "tag", tmp_path / "missing"])
 
 
 def test_tog_resources_build_the_grounding_prototypes_of_the_pool_up_front(tmp_path):

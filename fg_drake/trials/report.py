@@ -118,22 +118,24 @@ def save_wrist_snapshot(path: Path, rgb: np.ndarray, ranked, X_WB, camera, title
 
 def side_by_side(run_dirs: list[Path], out_dir: Path | None = None, console: Console | None = None) -> dict:
     """One tally table over several runs (say FoundationGrasp, TAG and GraspGPT on the same scenario and seed):
-    a row per setting/method. Refuses runs whose records overlap in setting/method and trial, since rows would
-    mix; ``out_dir`` gets the summary.json and the PNG."""
+    a row per setting/method. When two runs share a setting (before and after a change), their rows are told
+    apart by the run folder; ``out_dir`` gets the summary.json and the PNG."""
     from fg_drake.trials.plots import plot_tally
     from fg_drake.trials.tally import print_tally, tally, wide_console
 
     console = console or wide_console()
-    records, seen = [], {}
+    runs = []
     for run_dir in run_dirs:
         path = Path(run_dir) / RECORDS_FILE
         if not path.is_file():
             raise FgDrakeError(f"{path}: no trial records (is {run_dir} a run folder written by `fg-drake run`?)")
-        for record in read_records(path):
-            key = (record.setting, record.trial)
-            if key in seen and seen[key] != path:
-                raise FgDrakeError(f"{path}: trial {record.trial} of {record.setting} is also in {seen[key]}")
-            seen[key] = path
+        runs.append((Path(run_dir), read_records(path)))
+    owners = Counter(setting for _, records in runs for setting in {r.setting for r in records})
+    records = []
+    for run_dir, run_records in runs:
+        for record in run_records:
+            if owners[record.setting] > 1:
+                record.setting = f"{record.setting} ({run_dir})"
             records.append(record)
     summary = {"runs": [str(d) for d in run_dirs], "settings": tally(sorted(records, key=lambda r: r.trial))}
     title = "side by side: " + ", ".join(Path(d).name for d in run_dirs)

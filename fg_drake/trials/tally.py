@@ -6,6 +6,7 @@ import sys
 from collections import Counter
 
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from fg_drake.trials.records import STAGES, TrialRecord, failure_mode
@@ -63,8 +64,8 @@ def print_tally(summary: dict, title: str, console: Console | None = None) -> No
     for setting, entry in summary.items():
         n = entry["trials"]
         cells = [f"{entry['stages'].get(s, 0)}/{n} ({100 * entry['stages'].get(s, 0) / n:.0f}%)" for s in stages]
-        table.add_row(setting, *cells, f"{entry['success']}/{n} ({100 * entry['success_rate']:.0f}%)")
+        table.add_row(escape(setting), *cells, f"{entry['success']}/{n} ({100 * entry['success_rate']:.0f}%)")
     console.print(table)
     for setting, entry in summary.items():
         if entry["failures"]:
-            console.print(f"[bold]{setting}[/bold] failures: " + "; ".join(f"{k} ×{v}" for k, v in entry["failures"].items()))
+            console.print(f"[bold]{escape(setting)}[/bold] failures: " + "; ".join(f"{escape(k)} ×{v}" for k, v in entry["failures"].items()))
