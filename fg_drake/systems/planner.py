@@ -130,9 +130,9 @@ class PlannerState:
 
 
 class Planner(CommandSource):
-    """Inputs: ``arm_state`` (station ``arm.state``), ``gripper_width`` (the measured finger gap), ``camera_pose`` (X_WB of the wrist camera body) and ``ranked_grasps``
-    (FoundationGraspSystem). Outputs (from CommandSource): ``arm_desired_state``, ``gripper_width``,
-    ``gripper_force``.
+    """Inputs: ``arm_state`` (station ``arm.state``), ``gripper_width`` (the measured finger gap),
+    ``camera_pose`` (X_WB of the wrist camera body) and ``ranked_grasps`` (FoundationGraspSystem). Outputs
+    (from CommandSource): ``arm_desired_state``, ``gripper_width``, ``gripper_force``.
 
     ``min_score`` is the lowest score a task-compatible candidate may have (the reject threshold; -inf when the
     ranking is task-agnostic); ``second_eye`` (wrist camera position, W) enables one more look when the first

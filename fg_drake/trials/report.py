@@ -48,13 +48,18 @@ def failure_report(records: list[TrialRecord], worst: int = 10) -> dict:
     }
 
 
-def print_report(run_dir: Path, worst: int = 10, console: Console | None = None) -> dict:
-    """Read ``run_dir``/trials.jsonl and print the failure modes and the worst cases."""
-    console = console or Console()
+def run_records(run_dir: Path) -> list[TrialRecord]:
+    """The trial records of a run folder written by `fg-drake run`."""
     path = Path(run_dir) / RECORDS_FILE
     if not path.is_file():
         raise FgDrakeError(f"{path}: no trial records (is {run_dir} a run folder written by `fg-drake run`?)")
-    report = failure_report(read_records(path), worst)
+    return read_records(path)
+
+
+def print_report(run_dir: Path, worst: int = 10, console: Console | None = None) -> dict:
+    """Read ``run_dir``/trials.jsonl and print the failure modes and the worst cases."""
+    console = console or Console()
+    report = failure_report(run_records(run_dir), worst)
     for setting, entry in report["settings"].items():
         table = Table(title=f"{setting}: {entry['failed']} of {entry['trials']} trials failed")
         table.add_column("failure mode")
@@ -124,12 +129,7 @@ def side_by_side(run_dirs: list[Path], out_dir: Path | None = None, console: Con
     from fg_drake.trials.tally import print_tally, tally, wide_console
 
     console = console or wide_console()
-    runs = []
-    for run_dir in run_dirs:
-        path = Path(run_dir) / RECORDS_FILE
-        if not path.is_file():
-            raise FgDrakeError(f"{path}: no trial records (is {run_dir} a run folder written by `fg-drake run`?)")
-        runs.append((Path(run_dir), read_records(path)))
+    runs = [(Path(run_dir), run_records(run_dir)) for run_dir in run_dirs]
     owners = Counter(setting for _, records in runs for setting in {r.setting for r in records})
     records = []
     for run_dir, run_records in runs:

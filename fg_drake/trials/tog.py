@@ -378,9 +378,8 @@ def _make_commands(setup: TrialSetup, objects: list[SceneObject], draw: TrialDra
         for port in ("color", "depth", "label", "pose"):
             builder.Connect(station.diagram.GetOutputPort(f"wrist.{port}"),
                             system.GetInputPort("camera_pose" if port == "pose" else port))
-        for port in ("pose", "measured_width"):
-            builder.Connect(station.diagram.GetOutputPort(f"gripper.{port}"),
-                            system.GetInputPort("gripper_width" if port == "measured_width" else "gripper_pose"))
+        builder.Connect(station.diagram.GetOutputPort("gripper.pose"), system.GetInputPort("gripper_pose"))
+        builder.Connect(station.diagram.GetOutputPort("gripper.measured_width"), system.GetInputPort("gripper_width"))
         text = builder.AddNamedSystem("instruction", ConstantValueSource(AbstractValue.Make(draw.instruction)))
         builder.Connect(text.get_output_port(), system.GetInputPort("instruction"))
         threshold = config.reject_threshold if resources.scorer is not None else -np.inf
