@@ -132,8 +132,8 @@ def side_by_side(run_dirs: list[Path], out_dir: Path | None = None, console: Con
     runs = [(Path(run_dir), run_records(run_dir)) for run_dir in run_dirs]
     owners = Counter(setting for _, records in runs for setting in {r.setting for r in records})
     records = []
-    for run_dir, run_records in runs:
-        for record in run_records:
+    for run_dir, its_records in runs:
+        for record in its_records:
             if owners[record.setting] > 1:
                 record.setting = f"{record.setting} ({run_dir})"
             records.append(record)
