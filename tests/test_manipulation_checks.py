@@ -23,7 +23,8 @@ from pydrake.systems.framework import DiagramBuilder
 
 from fg_drake.errors import FgDrakeError
 from fg_drake.manipulation.config import TASKS, ManipulationConfig, check_config, load_manipulation
-from fg_drake.manipulation.primitives import ToolMotion, plan_primitive, rotation_taking
+from fg_drake.manipulation.primitives import ToolMotion, plan_primitive
+from fg_drake.manipulation.rotations import rotation_taking
 from fg_drake.manipulation.scenes import build_task_scene, hold_joint_friction, nail_block_sdf
 from fg_drake.manipulation.scripted import run_scripted
 from fg_drake.paths import scenarios_dir

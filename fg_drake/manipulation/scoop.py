@@ -13,10 +13,10 @@ from __future__ import annotations
 
 import numpy as np
 import trimesh
-from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.math import RigidTransform, RotationMatrix
 
 from fg_drake.grasping import gripper
+from fg_drake.manipulation.rotations import rotation_taking
 from fg_drake.manipulation.scenes import Container
 
 _Z = np.array([0.0, 0.0, 1.0])
@@ -29,13 +29,7 @@ PITCHES = np.radians(np.arange(-6.0, 60.5, 0.5))  # bowl-down pitches tried, sma
 def _pitched(u_W: np.ndarray, R_WO: RotationMatrix, pitch: float) -> RotationMatrix:
     """R_WO turned about the horizontal axis across the spoon so that handle -> bowl points ``pitch`` below level."""
     h = np.array([u_W[0], u_W[1], 0.0]) / np.hypot(u_W[0], u_W[1])
-    target = h * np.cos(pitch) - _Z * np.sin(pitch)
-    u = u_W / np.linalg.norm(u_W)
-    axis = np.cross(u, target)
-    if np.linalg.norm(axis) < 1e-12:
-        return R_WO
-    angle = float(np.arctan2(np.linalg.norm(axis), u @ target))
-    return RotationMatrix(AngleAxis(angle, axis / np.linalg.norm(axis))) @ R_WO
+    return rotation_taking(u_W, h * np.cos(pitch) - _Z * np.sin(pitch)) @ R_WO
 
 
 class SpoonInPot:
