@@ -158,6 +158,20 @@ def test_every_score_below_threshold_rejects(scene):
     assert system.GetOutputPort("reject").Eval(context) is True
 
 
+def test_task_x_stability_ranks_by_the_product_and_rejects_on_the_task_score(scene):
+    task_only = evaluate(*make_system(scene, TogConfig(ranking="task"), HeightScorer()), "Use the mug to pour.")
+    system, context = make_system(scene, TogConfig(ranking="task_x_stability"), HeightScorer())
+    ranked = evaluate(system, context, "Use the mug to pour.")
+    stability = np.array([c.score for c in ranked.candidates])
+    np.testing.assert_allclose(ranked.scores, ranked.task_scores * stability)
+    assert np.all(np.diff(ranked.scores) <= 0)
+    assert sorted(ranked.task_scores) == sorted(task_only.task_scores)  # the same grasps, scored the same
+    assert not np.allclose(ranked.task_scores, task_only.task_scores)  # in another order
+    between = (ranked.scores[0] + ranked.task_scores.max()) / 2  # above every product, below the best task score
+    config = TogConfig(ranking="task_x_stability", reject_threshold=float(between))
+    assert not evaluate(*make_system(scene, config, HeightScorer()), "Use the mug to pour.").reject
+
+
 def test_tag_ranks_by_the_sampler_score_and_never_rejects(scene):
     system, context = make_system(scene, TogConfig(method="tag", reject_threshold=0.99), None)
     ranked = evaluate(system, context, "Use the bottle to open.")

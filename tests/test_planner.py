@@ -18,7 +18,7 @@ from fg_drake.perception.grounding import Grounding
 from fg_drake.perception.segmentation import Segment
 from fg_drake.scenario import load_scenario
 from fg_drake.systems.foundationgrasp_system import RankedGrasps
-from fg_drake.systems.planner import TERMINAL, Mode, Planner, obstacles, stage_of
+from fg_drake.systems.planner import TERMINAL, Mode, Planner, PlannerState, View, obstacles, stage_of
 from fg_drake.trials.pick import Sim, TrialSetup, build_sim, draw_scene, perceive
 
 UNREACHABLE = GraspCandidate(X_WG=np.array([[1.0, 0, 0, 2.0], [0, -1.0, 0, 0], [0, 0, -1.0, 0.3], [0, 0, 0, 1]]),
@@ -43,12 +43,14 @@ def scene(setup):
     return objects, poses, perception
 
 
-def ranked_from(perception, candidates: list[GraspCandidate], reject: bool = False, reason: str = "") -> RankedGrasps:
+def ranked_from(perception, candidates: list[GraspCandidate], reject: bool = False, reason: str = "",
+                task_scores: np.ndarray | None = None) -> RankedGrasps:
     segments = perception.segments
     target = segments.index(perception.target)
-    return RankedGrasps(candidates=candidates, scores=np.linspace(0.9, 0.5, len(candidates)), reject=reject,
-                        reason=reason, segments=segments, grounding=Grounding(target, np.zeros(len(segments)), "test"),
-                        timings={"sampling": 0.1})
+    scores = np.linspace(0.9, 0.5, len(candidates))
+    return RankedGrasps(candidates=candidates, scores=scores, task_scores=scores if task_scores is None else task_scores,
+                        reject=reject, reason=reason, segments=segments,
+                        grounding=Grounding(target, np.zeros(len(segments)), "test"), timings={"sampling": 0.1})
 
 
 def planner_sim(setup, scene, ranked: RankedGrasps, **planner_args) -> tuple[Sim, Planner]:
@@ -95,6 +97,14 @@ def test_commands_depend_on_time_and_state_only(setup):
 def test_stages_of_modes():
     assert stage_of(Mode.SECOND_VIEW) == "perception" and stage_of(Mode.PLAN) == "planning"
     assert stage_of(Mode.CLOSE) == "action"
+
+
+def test_options_are_the_candidates_whose_task_score_passes(setup, scene):
+    """The ranking may mix in the sampler's score; which candidates may be tried reads the task score alone."""
+    candidates = scene[2].candidates[:4]
+    ranked = ranked_from(scene[2], candidates, task_scores=np.array([0.2, 0.8, 0.1, 0.5]))
+    state = Planner(setup, min_score=0.3)._perceived(PlannerState(views=(View(ranked, np.zeros(3), 0.0),)), 0.0)
+    assert state.mode is Mode.PLAN and [rank for rank, _ in state.options] == [1, 3]
 
 
 def test_a_rejection_ends_the_trial_without_moving_the_arm(setup, scene):

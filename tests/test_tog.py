@@ -42,6 +42,7 @@ KNOWN = KnownConcepts(("mug", "knife", "hammer"), ("pour", "cut", "pound"), (("m
     ({"tasks": ["fly"], "tasks_from": "list"}, "tog.tasks: 'fly'"),
     ({"distractors": [3, 1]}, "tog.distractors"),
     ({"grounding": "clip"}, "tog.clip_path"),
+    ({"ranking": "stability"}, "tog.ranking: 'stability'"),
     ({"method": "tag", "reject_fraction": 0.5}, "TAG is task-agnostic"),
 ])
 def test_bad_tog_sections_are_named(change, message):
@@ -249,11 +250,13 @@ def test_shipped_checkpoints_load_and_their_cards_name_what_they_never_saw(path)
     says it never saw are truly absent from its training vocabulary."""
     import re
 
+    from fg_drake.learning.calibration import calibrated_threshold
     from fg_drake.learning.checkpoint import load_checkpoint
 
     meta = load_checkpoint(path)["meta"]
     card = path.with_suffix(".md").read_text()
     assert path.name in card and meta["method"] in card.lower()
+    assert f"reject threshold**: {calibrated_threshold(path):.3f}" in card  # beside it, for this very file
     kind, names = re.search(r"Held-out test (classes|tasks) the model never saw\*\*: ([^.]+)\.", card).groups()
     unseen = {name.strip() for name in names.replace("\n", " ").split(",")}
     known = KnownConcepts.from_dict(meta["known"])

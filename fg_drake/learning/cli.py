@@ -1,5 +1,6 @@
-"""`fg-drake dataset build`, `fg-drake train` and `fg-drake evaluate`: build SimTaskGrasp, train one method on one
-setting and fold, evaluate every run at once."""
+"""`fg-drake dataset build`, `fg-drake train`, `fg-drake evaluate` and `fg-drake calibrate`: build SimTaskGrasp,
+train one method on one setting and fold, evaluate every run at once, read a checkpoint's reject threshold off
+its validation pairs."""
 
 from __future__ import annotations
 
@@ -22,7 +23,7 @@ def _add_text_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--encoder-path", type=Path, default=None, help="local weights for bert / clip")
     parser.add_argument("--knowledge", type=Path, default=None, help="knowledge base folder (default: shipped)")
     parser.add_argument("--text-cache", type=Path, default=None,
-                        help="on-disk text feature cache (default: RUNS/.text_cache)")
+                        help="on-disk text feature cache (default: RUNS/.text_cache; calibrate: the user cache)")
     parser.add_argument("--threads", type=int, default=None, help="torch intra-op threads")
     parser.add_argument("--device", default="cpu", help="torch device of the model (cpu, cuda, cuda:1 ...)")
 
@@ -99,8 +100,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     _add_text_arguments(evaluate)
     evaluate.set_defaults(func=_evaluate)
 
+    calibrate = subparsers.add_parser("calibrate", help="a checkpoint's reject threshold from its validation pairs")
+    calibrate.add_argument("checkpoint", type=Path, help="a trained checkpoint (best.pt or a shipped one)")
+    calibrate.add_argument("--keep", type=float, default=0.9, help="share of compatible pairs the threshold keeps")
+    calibrate.add_argument("--max-incompatible", type=int, default=1000, help="incompatible pairs scored at most")
+    calibrate.add_argument("--out", type=Path, default=None,
+                           help="JSON file for the table (default: CHECKPOINT's <name>.calibration.json)")
+    _add_text_arguments(calibrate)
+    calibrate.set_defaults(func=_calibrate)
 
-def _text_setup(args: argparse.Namespace, runs: Path):
+
+def _text_setup(args: argparse.Namespace, default_cache: Path):
     import torch
 
     from fg_drake.knowledge.base import KnowledgeBase
@@ -110,7 +120,7 @@ def _text_setup(args: argparse.Namespace, runs: Path):
     if args.threads:
         torch.set_num_threads(args.threads)
     encoder = encoder_from_config(args.encoder, args.encoder_path)
-    cache = EncodingCache(args.text_cache or runs / ".text_cache")
+    cache = EncodingCache(args.text_cache or default_cache)
     return TextFeatures(encoder, cache), KnowledgeBase(args.knowledge), random_instruction
 
 
@@ -129,7 +139,7 @@ def _train(args: argparse.Namespace) -> int:
     if args.lr is not None:
         train_config = replace(train_config, lr=args.lr)
     label = "+".join([args.method, *([] if args.config == "fast" else [args.config]), *args.ablation])
-    features, knowledge, instruction = _text_setup(args, args.out)
+    features, knowledge, instruction = _text_setup(args, args.out / ".text_cache")
     trainer = Trainer(args.method, label, args.setting, args.fold, args.dataset,
                       run_dir(args.out, label, args.setting, args.fold), config, train_config, features,
                       knowledge, instruction, device=args.device)
@@ -144,9 +154,28 @@ def _train(args: argparse.Namespace) -> int:
 def _evaluate(args: argparse.Namespace) -> int:
     from fg_drake.learning.evaluate import evaluate_all
 
-    features, knowledge, instruction = _text_setup(args, args.runs)
+    features, knowledge, instruction = _text_setup(args, args.runs / ".text_cache")
     out = args.out or args.runs / "evaluation"
     evaluate_all(args.dataset, args.runs, out, features, knowledge, instruction, tuple(args.settings),
                  tuple(args.folds), args.methods, device=args.device)
     print(f"results, map.png and precision-recall plots in {out}")
+    return 0
+
+
+def _calibrate(args: argparse.Namespace) -> int:
+    from fg_drake.learning.calibration import (
+        calibrate,
+        calibration_path,
+        print_calibration,
+        write_calibration,
+    )
+    from fg_drake.paths import user_cache_dir
+
+    features, knowledge, instruction = _text_setup(args, user_cache_dir() / "text")
+    calibration = calibrate(args.checkpoint, args.dataset, features, knowledge, instruction, args.keep,
+                            max_incompatible=args.max_incompatible, device=args.device)
+    print_calibration(calibration)
+    out = args.out or calibration_path(args.checkpoint)
+    write_calibration(calibration, out)
+    print(f"table in {out}")
     return 0

@@ -25,6 +25,7 @@ from fg_drake.learning.samples import (
     Collator,
     GraspSamples,
     InstructionFn,
+    ItemSpec,
     KnowledgeSource,
     ShardStore,
     dataset_texts,
@@ -88,6 +89,20 @@ def model_from_checkpoint(path: Path, device: str = "cpu") -> tuple[GraspScorer,
     return model.to(device).eval(), meta
 
 
+def score_with_checkpoint(path: Path, store: ShardStore, specs: list[ItemSpec], features: TextFeatures,
+                          knowledge: KnowledgeSource, instruction: InstructionFn, seed: int = 0,
+                          device: str = "cpu") -> list[ScoredPair]:
+    """Scores of the ``specs`` items by a trained checkpoint, with the texts and points its training used."""
+    model, meta = model_from_checkpoint(path, device)
+    train_config = meta["train_config"]
+    texts = dataset_texts(store, knowledge, instruction, features, model.config,
+                          train_config["paragraphs_per_name"], train_config["instructions_per_pair"],
+                          train_config["seed"])
+    samples = GraspSamples(store, texts, model.config.num_points, specs, None, seed)
+    known = KnownConcepts.from_dict(meta["known"])
+    return score_pairs(model, samples, Collator(features, known, model.config))
+
+
 def evaluate_split(split: Split, store: ShardStore, runs: dict[str, Path], features: TextFeatures,
                    knowledge: KnowledgeSource, instruction: InstructionFn, seed: int = 0, device: str = "cpu"
                    ) -> dict[str, list[ScoredPair]]:
@@ -97,14 +112,7 @@ def evaluate_split(split: Split, store: ShardStore, runs: dict[str, Path], featu
         raise FgDrakeError(f"{split.setting} fold {split.fold}: the test part has no compatible labelled pairs")
     results = {"tag": score_pairs(None, GraspSamples(store, None, 1, specs, None, seed), None)}
     for label, path in runs.items():
-        model, meta = model_from_checkpoint(path, device)
-        train_config = meta["train_config"]
-        texts = dataset_texts(store, knowledge, instruction, features, model.config,
-                              train_config["paragraphs_per_name"], train_config["instructions_per_pair"],
-                              train_config["seed"])
-        samples = GraspSamples(store, texts, model.config.num_points, specs, None, seed)
-        known = KnownConcepts.from_dict(meta["known"])
-        results[label] = score_pairs(model, samples, Collator(features, known, model.config))
+        results[label] = score_with_checkpoint(path, store, specs, features, knowledge, instruction, seed, device)
     return results
 
 

@@ -273,12 +273,14 @@ def pair_training_specs(store: ShardStore, pairs: list[tuple[int, int]]) -> list
     return specs
 
 
-def evaluation_specs(store: ShardStore, pairs: list[tuple[int, int]]) -> list[ItemSpec]:
-    """One item per compatible pair with at least one labelled grasp (the pairs the metrics pool)."""
+def evaluation_specs(store: ShardStore, pairs: list[tuple[int, int]], compatible_only: bool = True
+                     ) -> list[ItemSpec]:
+    """One item per pair with at least one labelled grasp: the compatible ones are the pairs the metrics pool;
+    the reject-threshold calibration needs the incompatible ones too (``compatible_only`` False)."""
     specs = []
     for instance, task in pairs:
         shard = store[instance]
-        if shard.compatible[task] and (shard.labels[:, task] != UNLABELLED).any():
+        if (shard.compatible[task] or not compatible_only) and (shard.labels[:, task] != UNLABELLED).any():
             specs.append(ItemSpec(instance, task, None, float("nan")))
     return specs
 

@@ -4,7 +4,10 @@ One evaluation runs, in order and timed per stage: knowledge (parse the instruct
 segmentation (table plane + clustering, or the label image in oracle mode), grounding (which segment is the
 named object; :mod:`fg_drake.perception.grounding`), sampling (the task-agnostic antipodal sampler on that
 segment, collision-checked against the whole view) and evaluation (the FoundationGrasp / GraspGPT scorer, or
-TAG's own sampler score). Every score below the reject threshold is the paper's commonsense rejection.
+TAG's own sampler score). The grasps are ranked by ``config.ranking``: by default the task score times the
+sampler's stability score, which the evaluator does not predict; ``task`` ranks by the task score alone, as the
+paper does. Every task score below ``config.reject_threshold`` is the paper's commonsense rejection (the trial
+fills that in from the checkpoint's calibration, fg_drake.learning.calibration).
 
 All of that lives in one Drake cache entry that depends on the input ports, so the three outputs (ranked
 grasps, best X_WG, reject flag) share one computation, and it reruns only when an input changes.
@@ -73,10 +76,12 @@ class SceneTruth:
 @dataclass
 class RankedGrasps:
     """The system's main output. ``candidates`` are sorted by ``scores`` (best first); when there are none,
-    or when ``reject`` is set, ``reason`` says why."""
+    or when ``reject`` is set, ``reason`` says why. ``task_scores`` (same order) are the scorer's alone: the
+    rejection and the Planner's lowest acceptable score read them, whatever ``scores`` ranks by."""
 
     candidates: list[GraspCandidate] = field(default_factory=list)
     scores: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    task_scores: np.ndarray = field(default_factory=lambda: np.zeros(0))
     reject: bool = False
     reason: str = ""
     class_name: str = ""
@@ -210,22 +215,25 @@ class FoundationGraspSystem(LeafSystem):
             result.reason = "the sampler found no collision-free antipodal grasp on the target"
             return result
 
-        if self._scorer is None:
-            scores = np.array([c.score for c in candidates])
+        stability = np.array([c.score for c in candidates])
+        if self._scorer is None:  # TAG: the sampler's score is the task score and the ranking
+            task_scores = scores = stability
         else:
             p_WO = target.centroid  # O: the segment's centroid with the axes of W (the evaluator centres anyway)
             X_OG = stack_poses(candidates)
             X_OG[:, :3, 3] -= p_WO
-            scores = self._scorer.score(target.points - p_WO, square_crop(rgb, target, self._config.crop_pixels),
-                                        X_OG, result.class_name, result.task, instruction)
-        order = np.argsort(-np.asarray(scores), kind="stable")
+            task_scores = np.asarray(self._scorer.score(
+                target.points - p_WO, square_crop(rgb, target, self._config.crop_pixels), X_OG, result.class_name,
+                result.task, instruction), dtype=float)
+            scores = task_scores * stability if self._config.ranking == "task_x_stability" else task_scores
+        order = np.argsort(-scores, kind="stable")
         result.candidates = [candidates[i] for i in order]
-        result.scores = np.asarray(scores, dtype=float)[order]
+        result.scores, result.task_scores = scores[order], task_scores[order]
         lap("evaluation")
-        if self._scorer is not None and result.scores[0] < self._config.reject_threshold:
+        best_task = float(result.task_scores.max())
+        if self._scorer is not None and best_task < self._config.reject_threshold:
             result.reject = True
-            result.reason = (f"rejected: every score is below {self._config.reject_threshold} "
-                             f"(best {result.scores[0]:.2f})")
+            result.reason = f"rejected: every score is below {self._config.reject_threshold} (best {best_task:.2f})"
         return result
 
     def _ground(self, segments: list[Segment], rgb: np.ndarray, label_image: np.ndarray | None,

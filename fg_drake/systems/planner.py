@@ -134,8 +134,8 @@ class Planner(CommandSource):
     ``camera_pose`` (X_WB of the wrist camera body) and ``ranked_grasps`` (FoundationGraspSystem). Outputs
     (from CommandSource): ``arm_desired_state``, ``gripper_width``, ``gripper_force``.
 
-    ``min_score`` is the lowest score a task-compatible candidate may have (the reject threshold; -inf when the
-    ranking is task-agnostic); ``second_eye`` (wrist camera position, W) enables one more look when the first
+    ``min_score`` is the lowest task score (``RankedGrasps.task_scores``) a candidate may have to be tried (the
+    reject threshold; -inf when the ranking is task-agnostic); ``second_eye`` (wrist camera position, W) enables one more look when the first
     view gives no candidate.
     """
 
@@ -236,7 +236,7 @@ class Planner(CommandSource):
         if ranked.reject or not ranked.candidates:
             mode = Mode.REJECTED if ranked.reject else Mode.FAILED
             return dc.replace(s, mode=mode, until=now, outcomes=(Outcome("perception", False, ranked.reason, seconds),))
-        ranked_scores = zip(ranked.candidates, ranked.scores)
+        ranked_scores = zip(ranked.candidates, ranked.task_scores)
         options = [(rank, c) for rank, (c, score) in enumerate(ranked_scores) if score >= self._min_score]
         options = options[: self._setup.scenario.planning.max_grasp_attempts]
         return dc.replace(s, mode=Mode.PLAN, until=now, options=tuple(options),

@@ -8,8 +8,9 @@ monitor) scores four stages against ground truth as the Planner reaches them and
 - grounding: the segment the system chose is an object of the named class (the label image says so);
 - perception: the top-ranked grasp is task-compatible by ground truth (fg_drake.grasping.ground_truth); for an
   object-task pair the class is not used for, a rejection is the correct answer ("rejected");
-- planning: a plan reaches one of the candidates the evaluator finds compatible (score >= the reject
-  threshold), tried best first, at most ``planning.max_grasp_attempts``;
+- planning: a plan reaches one of the candidates the evaluator finds compatible (task score >= the reject
+  threshold: the scenario's, or the checkpoint's calibrated one), tried best first (by ``tog.ranking``), at most
+  ``planning.max_grasp_attempts``;
 - action: the object is lifted, held for ``trials.hold_seconds``, and the pads are still on the parts the
   task lets the hand hold.
 
@@ -80,6 +81,7 @@ class TogResources:
     scorer: GraspScorer | None
     known: KnownConcepts | None
     clip: ClipFeatures | None = None
+    checkpoint: Path | None = None
 
 
 @dc.dataclass(frozen=True)
@@ -124,7 +126,18 @@ def _resources(method: str, checkpoint: Path | None, text_cache: Path, clip_path
             raise FgDrakeError(f"tog.checkpoint: {checkpoint} is a {trained} checkpoint, tog.method is {method}")
         scorer = TaskGraspScorer(checkpoint, TextFeatures(MiniLMEncoder(), EncodingCache(text_cache)), KnowledgeBase())
     clip = ClipFeatures(ClipEncoder(clip_path, model_name=clip_model or None)) if clip_path else None
-    return TogResources(scorer, known, clip)
+    return TogResources(scorer, known, clip, checkpoint)
+
+
+def reject_threshold(config: TogConfig, resources: TogResources) -> float:
+    """The scenario's threshold, or (when it is 0) the one calibrated for the checkpoint; -inf for TAG."""
+    if resources.scorer is None:
+        return -np.inf
+    if config.reject_threshold > 0.0 or resources.checkpoint is None:
+        return config.reject_threshold
+    from fg_drake.learning.calibration import calibrated_threshold
+
+    return calibrated_threshold(resources.checkpoint)
 
 
 def tog_resources(setup: TrialSetup) -> TogResources:
@@ -137,6 +150,7 @@ def tog_resources(setup: TrialSetup) -> TogResources:
     text_cache = Path(config.text_cache).expanduser() if config.text_cache else user_cache_dir() / "text"
     clip = config.clip_path if config.grounding == "clip" else ""
     resources = _resources(config.method, checkpoint, text_cache, clip, config.clip_model)
+    reject_threshold(config, resources)  # a missing or stale calibration fails the run before any trial
     if config.grounding == "geometry":
         catalog = set(list_classes())
         for name in class_pool(config, resources.known):
@@ -369,6 +383,8 @@ def _make_commands(setup: TrialSetup, objects: list[SceneObject], draw: TrialDra
                    seed: int) -> CommandMaker:
     """Wire FoundationGraspSystem (wrist images + the instruction) into a Planner that commands the station."""
     scenario, config = setup.scenario, tog_config(setup)
+    threshold = reject_threshold(config, resources)
+    config = dc.replace(config, reject_threshold=max(threshold, 0.0))
 
     def make(builder: DiagramBuilder, station: Station) -> Planner:
         truth = _scene_truth(station, objects)
@@ -382,7 +398,6 @@ def _make_commands(setup: TrialSetup, objects: list[SceneObject], draw: TrialDra
         builder.Connect(station.diagram.GetOutputPort("gripper.measured_width"), system.GetInputPort("gripper_width"))
         text = builder.AddNamedSystem("instruction", ConstantValueSource(AbstractValue.Make(draw.instruction)))
         builder.Connect(text.get_output_port(), system.GetInputPort("instruction"))
-        threshold = config.reject_threshold if resources.scorer is not None else -np.inf
         planner = builder.AddNamedSystem("planner", Planner(
             setup, threshold, config.second_eye if config.second_view else None))
         builder.Connect(system.GetOutputPort("ranked_grasps"), planner.GetInputPort("ranked_grasps"))

@@ -17,6 +17,7 @@ POOL_SOURCES = ("list", "held_out", "seen")
 SEGMENTATIONS = ("geometric", "oracle")
 GROUNDINGS = ("geometry", "clip", "oracle")
 CLUTTER_LEVELS = ("light", "medium", "heavy")
+RANKINGS = ("task", "task_x_stability")
 CHECKPOINT_DIR = "checkpoints"  # under models/: where a bare checkpoint file name is looked up
 
 
@@ -34,7 +35,10 @@ class TogConfig:
     instance_ids: list[int] = dc.field(default_factory=lambda: [0, 7])  # target catalog ids, inclusive;
     # the dataset uses ids 0-7, so [8, 15] gives instances no training ever saw
     reject_fraction: float = 0.0  # share of trials that pair the object with a task it is not used for
-    reject_threshold: float = 0.3  # every score below it: the commonsense rejection
+    reject_threshold: float = 0.0  # every task score below it: the commonsense rejection; 0: the threshold
+    # `fg-drake calibrate` chose for the checkpoint (its <name>.calibration.json)
+    ranking: str = "task_x_stability"  # the task score times the sampler's stability score | task: the task
+    # score alone (the paper); rejection reads the task score either way (TAG always ranks by the sampler's)
     segmentation: str = "geometric"  # geometric (table plane + clustering) | oracle (label image)
     grounding: str = "geometry"  # geometry (catalog shape prototypes) | clip | oracle (label image)
     clip_path: str = ""  # local CLIP weights (folder or open_clip file) for grounding: clip
@@ -91,8 +95,10 @@ def check_tog_config(config: TogConfig, where: str = "tog") -> None:
     _range_check(where, "distractors", config.distractors, 0, 9)
     if not 0.0 <= config.reject_fraction <= 1.0:
         raise FgDrakeError(f"{where}.reject_fraction: must be in [0, 1], got {config.reject_fraction}")
-    if not 0.0 < config.reject_threshold < 1.0:
-        raise FgDrakeError(f"{where}.reject_threshold: must be in (0, 1), got {config.reject_threshold}")
+    if config.ranking not in RANKINGS:
+        raise FgDrakeError(f"{where}.ranking: '{config.ranking}' is not one of {', '.join(RANKINGS)}")
+    if not 0.0 <= config.reject_threshold < 1.0:
+        raise FgDrakeError(f"{where}.reject_threshold: must be in [0, 1), got {config.reject_threshold}")
     if config.grounding == "clip" and not config.clip_path:
         raise FgDrakeError(f"{where}.clip_path: grounding 'clip' needs local CLIP weights (nothing is downloaded)")
     if config.method == "tag" and config.reject_fraction > 0:
