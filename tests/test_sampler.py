@@ -286,3 +286,21 @@ def test_inferred_pinches_of_an_upright_cylinder_stay_stable() -> None:
     pinches, labeler = inferred_pinches_on(scenes.upright_cylinder(0.03, 0.10, (0.0, 0.0)))
     assert len(pinches) >= 50
     assert np.mean([labeler.contact(c.X_WG, c.width).stable for c in pinches]) >= 0.8
+
+
+@pytest.mark.parametrize("yaw_deg", [0.0, 100.0])
+def test_pad_contact_check_keeps_the_pinches_that_hold_a_slanted_rim(yaw_deg) -> None:
+    """A colander's flared, perforated wall: where the pads will first touch decides whether a rim pinch
+    holds. Without the check most non-edge pinches slip by ground truth; with it, the ones kept mostly hold."""
+    obj = flat_catalog_object("colander", 1, yaw_deg)
+    cloud, segments = view_of(obj.combined_mesh())
+    labeler = GraspLabeler(obj)
+    stable = {}
+    for check in (False, True):
+        candidates = AntipodalSampler(SamplerConfig(pad_contact_check=check)).sample_all(
+            segments[1].points, segments[1].normals, cloud.points, TABLE_Z, np.random.default_rng(0)
+        )
+        pinches = [c for c in candidates if not c.edge]
+        assert len(pinches) >= 10
+        stable[check] = np.mean([labeler.contact(c.X_WG, c.width, table_z_in_O=TABLE_Z).stable for c in pinches])
+    assert stable[False] <= 0.2 and stable[True] >= 0.5

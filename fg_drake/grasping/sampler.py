@@ -41,6 +41,10 @@ Steps (all batched in numpy):
    ``pad_edge_margin`` up the pads (partial pad overlap: on a 1.5 cm knife handle the pads' lower 10 mm
    touch). The contacts are the walls at the middle of that band.
 5. Reject hands that hit the table or the scene cloud (fg_drake.grasping.collision).
+5b. Pad contacts (``pad_contact_check``; not for edge pinches): the closing pads first touch the seen points
+   between them nearest each pad (a patch 2 mm deep). The near patch's mean normal must face the near pad
+   inside the friction cone, and the line between the two patches' centres must lie inside the cone about
+   x_G; otherwise a curved or slanted wall (a bowl's rim, a mug's side) turns the pinch off its axis.
 6. Score in [0, 1] (``score`` below), keep the best ``max_candidates``, and ``sample`` returns a
    farthest-point subset of ``num_grasps`` (N_g) on grasp centre + scaled approach, best candidate first.
 """
@@ -93,6 +97,10 @@ class SamplerConfig:
     collision_voxel: float = 0.0  # voxel size of the scene cloud for the collision test (0: every point)
     segment_voxel: float = 0.003  # segment voxel size; <= contact_radius, so a ray through it meets a point
     max_segment_points: int = 2500  # larger segments (after the voxel grid) are randomly subsampled
+    # Where the open pads will first touch: of the seen points between the pads, the nearest to the near pad
+    # must face it inside the friction cone, and the line from it to the farthest one must lie inside the cone
+    # about the closing axis (curved and slanted walls: bowl rims, mug walls). Not for edge pinches.
+    pad_contact_check: bool = True
     approach_checks: list[float] = field(default_factory=lambda: [0.03, 0.06, 0.10])  # m back along -z_G the open hand must be clear
     num_grasps: int = 25  # N_g, the farthest-point subset ``sample`` returns
     max_candidates: int = 1000  # best-scoring collision-free candidates kept before FPS
@@ -246,6 +254,10 @@ class AntipodalSampler:
         X_WG, pair_ids = X_WG[free], pair_ids[free]
         clear = approach_is_clear(collision, X_WG, pairs.opening[pair_ids], self.config.approach_checks)
         X_WG, pair_ids = X_WG[clear], pair_ids[clear]
+        if self.config.pad_contact_check:
+            touch = pairs.edge[pair_ids] | _pad_contacts_ok(points, normals, X_WG, pairs.opening[pair_ids],
+                                                            self.config.cone)
+            X_WG, pair_ids = X_WG[touch], pair_ids[touch]
         far = pairs.seed + pairs.distance[:, None] * pairs.axis
         return _Found(
             X_WG=X_WG,
@@ -493,6 +505,31 @@ class AntipodalSampler:
         top = np.clip(-X_WG[:, 2, 2], 0.0, 1.0)
         antipodal = np.clip(quality, 0.0, 1.0)
         return cfg.weight_antipodal * antipodal + cfg.weight_centring * centring + cfg.weight_top * top
+
+
+def _pad_contacts_ok(points: np.ndarray, normals: np.ndarray, X_WG: np.ndarray, opening: np.ndarray,
+                     cone: float, patch: float = 0.002) -> np.ndarray:
+    """(K,) whether the seen points where the closing pads will touch first make a frictional pinch (step 5b
+    of the module doc). A pad's patch is the points between the pads within ``patch`` of the one nearest it
+    along x_G (a flat wall touches all at once); the near patch's mean normal must face the near (-x_G) pad
+    within ``cone``, and the line between the two patches' centres must lie within ``cone`` of x_G."""
+    if len(X_WG) == 0:
+        return np.zeros(0, dtype=bool)
+    # Every point in every candidate's G at once (K x M): cheaper than gathering neighbour lists.
+    local = points @ X_WG[:, :3, :3] - np.einsum("kj,kji->ki", X_WG[:, :3, 3], X_WG[:, :3, :3])[:, None, :]
+    x = local[..., 0]
+    between = ((np.abs(x) <= opening[:, None] / 2) & (np.abs(local[..., 1]) <= gripper.PAD_WIDTH / 2)
+               & (np.abs(local[..., 2]) <= gripper.PAD_LENGTH / 2))
+    near = between & (x <= np.where(between, x, np.inf).min(axis=1, keepdims=True) + patch)
+    far = between & (x >= np.where(between, x, -np.inf).max(axis=1, keepdims=True) - patch)
+    near_normal = _unit(near.astype(float) @ normals + 1e-12)
+    faces = -np.einsum("kj,kj->k", near_normal, X_WG[:, :3, 0]) >= np.cos(cone)
+    centre = [(mask[:, None, :] @ local)[:, 0] / np.maximum(mask.sum(axis=1), 1)[:, None]
+              for mask in (near.astype(float), far.astype(float))]
+    line = centre[1] - centre[0]
+    length = np.linalg.norm(line, axis=1)
+    along = np.where(length > 1e-9, line[:, 0] / np.maximum(length, 1e-9), 1.0)
+    return between.any(axis=1) & faces & (along >= np.cos(cone))
 
 
 def _wall_angle(t: np.ndarray, across: np.ndarray, in_slab: np.ndarray, half_width: float) -> np.ndarray:
