@@ -29,7 +29,7 @@ def test_the_threshold_keeps_the_asked_share_of_compatible_pairs():
     assert rejection_rates(best, compatible, threshold) == {
         "threshold": 0.2, "compatible_kept": 0.75, "incompatible_rejected": 0.5}
     assert choose_threshold(best, compatible, keep=1.0) == 0.1  # keep all: the lowest compatible best score
-    with pytest.raises(FgDrakeError, match="keep: must be in"):
+    with pytest.raises(FgDrakeError, match="keep: the share of compatible pairs to keep must be in"):
         choose_threshold(best, compatible, keep=0.0)
     with pytest.raises(FgDrakeError, match="at least one compatible"):
         choose_threshold(best, np.zeros(6, dtype=bool), keep=0.9)

@@ -91,10 +91,14 @@ def rejection_rates(best: np.ndarray, compatible: np.ndarray, threshold: float) 
     return {"threshold": float(threshold), "compatible_kept": kept, "incompatible_rejected": rejected}
 
 
+def _check_keep(keep: float) -> None:
+    if not 0.0 < keep <= 1.0:
+        raise FgDrakeError(f"keep: the share of compatible pairs to keep must be in (0, 1], got {keep}")
+
+
 def choose_threshold(best: np.ndarray, compatible: np.ndarray, keep: float) -> float:
     """The highest threshold that keeps at least ``keep`` of the compatible pairs' best scores."""
-    if not 0.0 < keep <= 1.0:
-        raise FgDrakeError(f"keep: must be in (0, 1], got {keep}")
+    _check_keep(keep)
     scores = np.sort(best[compatible])
     if not len(scores):
         raise FgDrakeError("calibration needs at least one compatible labelled pair")
@@ -106,6 +110,7 @@ def calibrate(checkpoint: Path, dataset: Path, features: TextFeatures, knowledge
               seed: int = 0, device: str = "cpu") -> Calibration:
     """Score the part's labelled pairs (every compatible one, up to ``max_incompatible`` others, drawn with
     ``seed``) with the checkpoint on the split it was trained on, and choose the threshold for ``keep``."""
+    _check_keep(keep)  # before minutes of scoring
     meta = load_checkpoint(checkpoint)["meta"]
     index = read_index(dataset)
     store = ShardStore(index)
