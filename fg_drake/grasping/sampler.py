@@ -97,9 +97,9 @@ class SamplerConfig:
     collision_voxel: float = 0.0  # voxel size of the scene cloud for the collision test (0: every point)
     segment_voxel: float = 0.003  # segment voxel size; <= contact_radius, so a ray through it meets a point
     max_segment_points: int = 2500  # larger segments (after the voxel grid) are randomly subsampled
-    # Where the open pads will first touch: of the seen points between the pads, the nearest to the near pad
-    # must face it inside the friction cone, and the line from it to the farthest one must lie inside the cone
-    # about the closing axis (curved and slanted walls: bowl rims, mug walls). Not for edge pinches.
+    # Where the open pads will first touch (step 5b): the seen patch nearest the near pad must face it inside
+    # the friction cone, and the line to the patch nearest the far pad must lie inside the cone about the
+    # closing axis (curved and slanted walls: bowl rims, mug walls). Not for edge pinches.
     pad_contact_check: bool = True
     approach_checks: list[float] = field(default_factory=lambda: [0.03, 0.06, 0.10])  # m back along -z_G the open hand must be clear
     num_grasps: int = 25  # N_g, the farthest-point subset ``sample`` returns

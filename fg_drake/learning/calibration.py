@@ -125,8 +125,8 @@ def calibrate(checkpoint: Path, dataset: Path, features: TextFeatures, knowledge
     best = np.array([float(np.max(p.scores)) for p in pairs])
     threshold = choose_threshold(best, compatible, keep)
     rows = [rejection_rates(best, compatible, t) for t in sorted({*TABLE_THRESHOLDS, threshold})]
-    return Calibration(str(checkpoint), file_sha256(checkpoint), meta["setting"], int(meta["fold"]), part, keep, threshold,
-                       int(compatible.sum()), int((~compatible).sum()), rows)
+    return Calibration(str(checkpoint), file_sha256(checkpoint), meta["setting"], int(meta["fold"]), part, keep,
+                       threshold, int(compatible.sum()), int((~compatible).sum()), rows)
 
 
 def print_calibration(calibration: Calibration) -> None:

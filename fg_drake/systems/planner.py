@@ -135,8 +135,8 @@ class Planner(CommandSource):
     (from CommandSource): ``arm_desired_state``, ``gripper_width``, ``gripper_force``.
 
     ``min_score`` is the lowest task score (``RankedGrasps.task_scores``) a candidate may have to be tried (the
-    reject threshold; -inf when the ranking is task-agnostic); ``second_eye`` (wrist camera position, W) enables one more look when the first
-    view gives no candidate.
+    reject threshold; -inf when the ranking is task-agnostic); ``second_eye`` (wrist camera position, W)
+    enables one more look when the first view gives no candidate.
     """
 
     def __init__(self, setup: TrialSetup, min_score: float = -np.inf, second_eye: Sequence[float] | None = None,
