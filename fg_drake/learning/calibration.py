@@ -16,6 +16,7 @@ from __future__ import annotations
 import hashlib
 import json
 from dataclasses import asdict, dataclass
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
@@ -68,11 +69,21 @@ def write_calibration(calibration: Calibration, path: Path) -> None:
 
 
 def calibrated_threshold(checkpoint: Path) -> float:
-    """The reject threshold ``fg-drake calibrate`` chose for this very checkpoint file."""
+    """The reject threshold ``fg-drake calibrate`` chose for this very checkpoint file. Every TOG trial asks;
+    the checkpoint is hashed again only when it or its calibration changed on disk."""
     path = calibration_path(checkpoint)
     if not path.is_file():
         raise FgDrakeError(f"{checkpoint}: no calibration {path.name} beside it; run `fg-drake calibrate "
                            f"{checkpoint} --dataset DATASET` or set tog.reject_threshold")
+    stamps = tuple((f.stat().st_size, f.stat().st_mtime_ns) for f in (Path(checkpoint), path))
+    return _checked_threshold(str(checkpoint), str(path), stamps)
+
+
+@lru_cache(maxsize=8)
+def _checked_threshold(checkpoint: str, path_name: str, stamps: tuple) -> float:
+    """The calibration's threshold once its SHA-256 matches the checkpoint's (``stamps``: the files' size and
+    modification time, the cache key)."""
+    path = Path(path_name)
     try:
         record = json.loads(path.read_text())
         threshold, sha = float(record["threshold"]), record["checkpoint_sha256"]
