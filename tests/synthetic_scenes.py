@@ -88,6 +88,15 @@ def upright_cylinder(radius: float, height: float, xy: tuple[float, float]) -> t
     return mesh
 
 
+def open_cup(outer_radius: float, wall: float, height: float, xy: tuple[float, float]) -> trimesh.Trimesh:
+    """A straight-walled open cup standing on z = 0: a tube ``wall`` thick over a 5 mm base."""
+    tube = trimesh.creation.annulus(r_min=outer_radius - wall, r_max=outer_radius, height=height, sections=96)
+    tube.apply_translation([xy[0], xy[1], height / 2])
+    base = trimesh.creation.cylinder(radius=outer_radius - wall / 2, height=0.005, sections=96)
+    base.apply_translation([xy[0], xy[1], 0.0025])
+    return trimesh.util.concatenate([tube, base])
+
+
 def box_on_table(
     size: tuple[float, float, float], xy: tuple[float, float], yaw_deg: float = 0.0
 ) -> trimesh.Trimesh:

@@ -304,3 +304,30 @@ def test_pad_contact_check_keeps_the_pinches_that_hold_a_slanted_rim(yaw_deg) ->
         assert len(pinches) >= 10
         stable[check] = np.mean([labeler.contact(c.X_WG, c.width, table_z_in_O=TABLE_Z).stable for c in pinches])
     assert stable[False] <= 0.2 and stable[True] >= 0.5
+
+
+def test_rim_pinches_straddle_the_wall_of_a_cup_wider_than_the_stroke() -> None:
+    """A 10 cm straight-walled cup (5 mm wall): no pinch spans its body, but the wall's top edge can be held.
+    The rim pinches close across the wall from straight above, clear the scene, and hold by ground truth."""
+    outer, wall = 0.05, 0.005
+    cup = scenes.open_cup(outer, wall, 0.09, (0.0, 0.0))
+    cloud, segments = view_of(cup)
+    labeler = GraspLabeler(AnnotatedObject("cup", "0", {"whole": cup}))
+    found = {}
+    for rim in (False, True):
+        found[rim] = AntipodalSampler(SamplerConfig(rim_pinch=rim)).sample_all(
+            segments[1].points, segments[1].normals, cloud.points, TABLE_Z, np.random.default_rng(0)
+        )
+    assert found[False] == []
+    config = SamplerConfig()
+    rims = found[True]
+    assert len(rims) >= 10
+    for c in rims:
+        assert c.edge and c.approach @ [0, 0, -1] == pytest.approx(1.0)
+        assert c.width <= config.rim_max_width + config.inferred_margin
+        assert abs(np.hypot(*c.position[:2]) - (outer - wall / 2)) <= 0.004  # centred on the wall
+        assert abs(c.closing_axis @ np.append(c.position[:2], 0.0) / np.hypot(*c.position[:2])) >= np.cos(
+            config.cone
+        )  # across the wall, radially
+        assert not brute_force_hits(c, cloud.points)
+    assert np.mean([labeler.contact(c.X_WG, c.width, table_z_in_O=TABLE_Z).stable for c in rims]) >= 0.5

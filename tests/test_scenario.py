@@ -30,6 +30,14 @@ def test_overrides_apply(tmp_path):
     assert scenario.trials.count == 3 and scenario.random_seed == 5
 
 
+def test_sampler_keys_load_from_yaml(tmp_path):
+    """Every kind of sampler key (bool, float, list) reaches SamplerConfig: pydrake's yaml needs real type
+    hints, so a postponed-annotations module made the whole section unloadable."""
+    text = "sampler:\n  rim_pinch: false\n  friction: 0.4\n  rim_lifts: [0.01]\n"
+    sampler = load_scenario(write(tmp_path, text)).sampler
+    assert (sampler.rim_pinch, sampler.friction, sampler.rim_lifts) == (False, 0.4, [0.01])
+
+
 @pytest.mark.parametrize(
     "text, expected",
     [

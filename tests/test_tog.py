@@ -247,7 +247,8 @@ def test_a_tog_trial_runs_through_the_planner_to_the_hold(tmp_path):
 @pytest.mark.parametrize("path", sorted((models_dir() / "checkpoints").glob("*.pt")), ids=lambda p: p.name)
 def test_shipped_checkpoints_load_and_their_cards_name_what_they_never_saw(path):
     """Each shipped checkpoint loads with weights_only and has a model card; the classes or tasks the card
-    says it never saw are truly absent from its training vocabulary."""
+    says it never saw are truly absent from its training vocabulary (an instance checkpoint's card names the
+    catalog ids no dataset holds)."""
     import re
 
     from fg_drake.learning.calibration import calibrated_threshold
@@ -257,7 +258,13 @@ def test_shipped_checkpoints_load_and_their_cards_name_what_they_never_saw(path)
     card = path.with_suffix(".md").read_text()
     assert path.name in card and meta["method"] in card.lower()
     assert f"reject threshold**: {calibrated_threshold(path):.3f}" in card  # beside it, for this very file
-    kind, names = re.search(r"Held-out test (classes|tasks) the model never saw\*\*: ([^.]+)\.", card).groups()
+    kind, names = re.search(r"Held-out test (classes|tasks|instances) the model never saw\*\*: ([^.]+)\.", card).groups()
+    if kind == "instances":
+        from fg_drake.objects.catalog import instances_per_class
+
+        assert meta["setting"] == "instance" and "catalog instance with id 8-15" in names.replace("\n", " ")
+        assert instances_per_class() == 8  # the dataset builder's default: ids 0-7
+        return
     unseen = {name.strip() for name in names.replace("\n", " ").split(",")}
     known = KnownConcepts.from_dict(meta["known"])
     assert len(unseen) >= 5 and not unseen & set(known.classes if kind == "classes" else known.tasks)

@@ -40,16 +40,25 @@ Steps (all batched in numpy):
    raised until every hand box is ``table_clearance`` above the table; the walls must still reach
    ``pad_edge_margin`` up the pads (partial pad overlap: on a 1.5 cm knife handle the pads' lower 10 mm
    touch). The contacts are the walls at the middle of that band.
+4c. Rim pinch (``rim_pinch``; containers wider than the stroke: cups, mugs, pots): at a seed that is a local
+   top (the highest point within 2 ``rim_gap`` of it, up to half ``rim_band``) whose edge-pinch slab is wider
+   than the stroke, the seed may sit on a thin wall's top edge (its normal, averaged down both faces, often
+   points sideways; such seeds make rim pinches only). The closing axis is the narrow direction of the points
+   within ``rim_band`` of the seed's height, not jittered (``rim_jitter_deg``: a curved wall turned off the
+   radial direction touches the inner pad at one edge only). The wall is the run of those points along the
+   axis that reaches the seed with no two empty ``rim_gap`` bins in a row, ``rim_min_width`` to
+   ``rim_max_width`` wide (wider is the top of a round body lying down); its ends are the walls, as in 2b.
+   The pads straddle it straight down as in 4b, and again raised by each of ``rim_lifts``. Instead of 5b,
+   the wall between the pads must stand within the friction cone of vertical (a flared bowl's does not).
 5. Reject hands that hit the table or the scene cloud (fg_drake.grasping.collision).
-5b. Pad contacts (``pad_contact_check``; not for edge pinches): the closing pads first touch the seen points
-   between them nearest each pad (a patch 2 mm deep). The near patch's mean normal must face the near pad
-   inside the friction cone, and the line between the two patches' centres must lie inside the cone about
-   x_G; otherwise a curved or slanted wall (a bowl's rim, a mug's side) turns the pinch off its axis.
+5b. Pad contacts (``pad_contact_check``; not for edge pinches; rim pinches get 4c's check instead): the
+   closing pads first touch the seen points between them nearest each pad (a patch 2 mm deep). The near
+   patch's mean normal must face the near pad inside the friction cone, and the line between the two
+   patches' centres must lie inside the cone about x_G; otherwise a curved or slanted wall (a bowl's rim, a
+   mug's side) turns the pinch off its axis.
 6. Score in [0, 1] (``score`` below), keep the best ``max_candidates``, and ``sample`` returns a
    farthest-point subset of ``num_grasps`` (N_g) on grasp centre + scaled approach, best candidate first.
 """
-
-from __future__ import annotations
 
 from dataclasses import dataclass, field, fields
 
@@ -101,6 +110,15 @@ class SamplerConfig:
     # the friction cone, and the line to the patch nearest the far pad must lie inside the cone about the
     # closing axis (curved and slanted walls: bowl rims, mug walls). Not for edge pinches.
     pad_contact_check: bool = True
+    rim_pinch: bool = False  # step 4c (opt-in): pinch a wall top where the edge pinch is wider than the stroke
+    rim_band: float = 0.004  # m, the wall's points lie this close to the seed's height
+    rim_gap: float = 0.003  # m, bin of the wall's run; two empty bins in a row end it
+    rim_max_width: float = 0.015  # m, a wider run is the top of a round body lying down, not a wall
+    rim_min_width: float = 0.002  # m, a 3-5 mm wall's top spans only one or two voxels of the segment
+    # A curved wall turned off the radial direction meets the inner pad at one of its edges only, off the
+    # outer contact; the ground-truth close then finds the contacts' line outside the friction cone.
+    rim_jitter_deg: float = 0.0
+    rim_lifts: list[float] = field(default_factory=lambda: [0.01, 0.02])  # m, raised pads also tried (4c)
     approach_checks: list[float] = field(default_factory=lambda: [0.03, 0.06, 0.10])  # m back along -z_G the open hand must be clear
     num_grasps: int = 25  # N_g, the farthest-point subset ``sample`` returns
     max_candidates: int = 1000  # best-scoring collision-free candidates kept before FPS
@@ -117,6 +135,9 @@ class SamplerConfig:
             raise FgDrakeError("sampler num_seeds, num_approaches, num_grasps and max_rounds must be >= 1")
         if not 0.0 <= self.edge_normal_deg <= 90.0:
             raise FgDrakeError(f"sampler edge_normal_deg must lie in [0, 90], got {self.edge_normal_deg}")
+        most = gripper.PAD_LENGTH - 2 * self.pad_edge_margin
+        if any(not 0.0 < lift <= most for lift in self.rim_lifts):
+            raise FgDrakeError(f"sampler rim_lifts must each lie in (0, {most:.4f}] m, got {self.rim_lifts}")
         if self.edge_radius <= 0.0:
             raise FgDrakeError(f"sampler edge_radius must be > 0, got {self.edge_radius}")
 
@@ -137,9 +158,10 @@ class _Pairs:
     quality: np.ndarray  # (P,) product of the two contacts' friction-cone qualities
     inferred: np.ndarray  # (P,) bool
     edge: np.ndarray  # (P,) bool: an edge pinch (both walls inferred; ``seed`` is then the near wall)
+    rim: np.ndarray  # (P,) bool: an edge pinch on a container's wall top (step 4c)
 
     @staticmethod
-    def joined(first: _Pairs, second: _Pairs) -> _Pairs:
+    def joined(first: "_Pairs", second: "_Pairs") -> "_Pairs":
         """Both sets of pairs, first then second."""
         return _Pairs(
             **{
@@ -246,7 +268,15 @@ class AntipodalSampler:
         up_facing = normals[seed_ids, 2] >= np.cos(np.radians(self.config.edge_normal_deg))
         normal_pairs = self._contact_pairs(points, normals, seed_ids[~up_facing], rng)
         X_normal, normal_ids = self._poses(points, normal_pairs, collision.table_z, rng)
-        edge_pairs, X_edge = self._edge_pinches(points, seed_ids[up_facing], collision.table_z, rng)
+        # Rim pinches start at local tops; a wall's top edge often has a sideways normal (its neighbourhood runs
+        # down both faces), so such seeds make rim pinches only.
+        tops = np.zeros(len(seed_ids), bool)
+        if self.config.rim_pinch:
+            tops = _local_tops(points, seed_ids, 2 * self.config.rim_gap, self.config.rim_band / 2)
+        pinch = up_facing | tops
+        edge_pairs, X_edge = self._edge_pinches(
+            points, seed_ids[pinch], tops[pinch], ~up_facing[pinch], collision.table_z, rng
+        )
         pairs = _Pairs.joined(normal_pairs, edge_pairs)
         X_WG = np.concatenate([X_normal, X_edge])
         pair_ids = np.concatenate([normal_ids, len(normal_pairs.seed) + np.arange(len(edge_pairs.seed))])
@@ -255,8 +285,10 @@ class AntipodalSampler:
         clear = approach_is_clear(collision, X_WG, pairs.opening[pair_ids], self.config.approach_checks)
         X_WG, pair_ids = X_WG[clear], pair_ids[clear]
         if self.config.pad_contact_check:
-            touch = pairs.edge[pair_ids] | _pad_contacts_ok(points, normals, X_WG, pairs.opening[pair_ids],
-                                                            self.config.cone)
+            normal, rim, opening = ~pairs.edge[pair_ids], pairs.rim[pair_ids], pairs.opening[pair_ids]
+            touch = ~normal  # edge pinches pass; rim pinches are edge pinches with a check of their own
+            touch[normal] = _pad_contacts_ok(points, normals, X_WG[normal], opening[normal], self.config.cone)
+            touch[rim] = _wall_upright(points, X_WG[rim], opening[rim], self.config.cone)
             X_WG, pair_ids = X_WG[touch], pair_ids[touch]
         far = pairs.seed + pairs.distance[:, None] * pairs.axis
         return _Found(
@@ -324,33 +356,37 @@ class AntipodalSampler:
             (seed_quality * far_quality)[ok],
             ~seen[ok],
             edge=np.zeros(count, bool),
+            rim=np.zeros(count, bool),
         )
 
     def _edge_pinches(
-        self, points: np.ndarray, seed_ids: np.ndarray, table_z: float, rng: np.random.Generator
+        self,
+        points: np.ndarray,
+        seed_ids: np.ndarray,
+        tops: np.ndarray,
+        rim_only: np.ndarray,
+        table_z: float,
+        rng: np.random.Generator,
     ) -> tuple[_Pairs, np.ndarray]:
-        """Edge pinches at up-facing seeds and their top-down poses X_WG (P, 4, 4), one per pair (steps 2b
-        and 4b of the module doc)."""
+        """Edge pinches at the seeds, rim pinches at those of them that are local ``tops`` (and only rim
+        pinches where ``rim_only``), and their top-down poses X_WG (P, 4, 4), one per pair (steps 2b, 4b
+        and 4c of the module doc)."""
         cfg = self.config
         seed = points[seed_ids]
         S = len(seed)
-        # The narrow direction: the minor axis of the neighbourhood's horizontal spread, jittered in the plane.
-        neighbours = cKDTree(points[:, :2]).query_ball_point(
-            seed[:, :2], cfg.edge_radius, return_sorted=False
-        )
-        spread = np.array([np.cov(points[nb, :2].T) if len(nb) > 2 else np.eye(2) for nb in neighbours])
-        minor = np.linalg.eigh(spread.reshape(S, 2, 2))[1][:, :, 0]  # eigenvalues ascending
-        jitter = np.radians(cfg.axis_jitter_deg) * rng.uniform(-1.0, 1.0, S)
-        cos, sin = np.cos(jitter), np.sin(jitter)
-        axis = np.zeros((S, 3))
-        axis[:, 0] = cos * minor[:, 0] - sin * minor[:, 1]
-        axis[:, 1] = sin * minor[:, 0] + cos * minor[:, 1]
+        axis = self._narrow_axes(points, seed, np.inf, cfg.axis_jitter_deg, rng)
         # The columns under the points in the pad-wide slab along the axis are solid down to the table, so the
         # walls are the slab's outermost columns on either side of the seed (the seed's own is in the slab).
         offsets = points[None, :, :] - seed[:, None, :]  # (S, M, 3)
-        t = np.einsum("smj,sj->sm", offsets, axis)
-        across = np.einsum("smj,sj->sm", offsets, np.cross(axis, _UP))
+        t, across = _along_and_across(offsets, axis)
         in_slab = np.abs(across) <= cfg.extent_radius
+        span = np.where(in_slab, t, -np.inf).max(axis=1) - np.where(in_slab, t, np.inf).min(axis=1)
+        rim = tops & (span > gripper.MAX_OPENING - cfg.width_margin)
+        if rim.any():  # across the wall at the seed's height: the band's own narrow direction
+            level = np.abs(offsets[rim, :, 2]) <= cfg.rim_band
+            axis[rim] = self._narrow_axes(points, seed[rim], cfg.rim_band, cfg.rim_jitter_deg, rng)
+            t[rim], across[rim] = _along_and_across(offsets[rim], axis[rim])
+            in_slab[rim] = _rim_run(t[rim], level & (np.abs(across[rim]) <= cfg.extent_radius), cfg.rim_gap)
         near = np.where(in_slab, t, np.inf).min(axis=1)
         distance = np.where(in_slab, t, -np.inf).max(axis=1) - near
         top = np.where(in_slab, points[None, :, 2], -np.inf).max(axis=1)
@@ -374,26 +410,57 @@ class AntipodalSampler:
         X_WG[:, 2, 3] -= np.minimum(room - _RAISE_SLACK, 0.0)
         pad_bottom = X_WG[:, 2, 3] - half_pad
         ok = (
-            (distance >= cfg.min_contact_distance)
+            (distance >= np.where(rim, cfg.rim_min_width, cfg.min_contact_distance))
             & (distance <= gripper.MAX_OPENING - cfg.width_margin)
             & (top - pad_bottom >= cfg.pad_edge_margin)  # the walls reach that far up the pads
             & (wall_quality[0] >= 0)
             & (wall_quality[1] >= 0)
+            & (rim | ~rim_only)
+            & (~rim | (distance <= cfg.rim_max_width))
         )
+        # A rim pinch is also tried with the pads raised by each of ``rim_lifts`` (where something stands close
+        # beside the wall, the whole pad may not fit below its top); the less pad on the wall, the lower the quality.
+        rims = np.flatnonzero(ok & rim)
+        rows = np.concatenate([np.flatnonzero(ok)] + [rims] * len(cfg.rim_lifts))
+        lift = np.concatenate([np.zeros(int(ok.sum()))] + [np.full(len(rims), h) for h in cfg.rim_lifts])
+        X_WG = X_WG[rows]
+        X_WG[:, 2, 3] += lift
+        pad_bottom = X_WG[:, 2, 3] - half_pad
         # The contacts: each wall at the middle of the band the pads cover.
-        near_wall = seed + near[:, None] * axis
-        near_wall[:, 2] = (top + np.maximum(pad_bottom, table_z)) / 2
-        count = int(ok.sum())
+        near_wall = seed[rows] + near[rows, None] * axis[rows]
+        near_wall[:, 2] = (top[rows] + np.maximum(pad_bottom, table_z)) / 2
+        covered = 1.0 - lift / (gripper.PAD_LENGTH - cfg.pad_edge_margin)
+        count = len(rows)
         pairs = _Pairs(
-            near_wall[ok],
-            axis[ok],
-            distance[ok],
-            opening[ok],
-            (wall_quality[0] * wall_quality[1])[ok],
+            near_wall,
+            axis[rows],
+            distance[rows],
+            opening[rows],
+            (wall_quality[0] * wall_quality[1])[rows] * covered,
             inferred=np.ones(count, bool),
             edge=np.ones(count, bool),
+            rim=rim[rows],
         )
-        return pairs, X_WG[ok]
+        return pairs, X_WG
+
+    def _narrow_axes(
+        self, points: np.ndarray, seed: np.ndarray, band: float, jitter_deg: float, rng: np.random.Generator
+    ) -> np.ndarray:
+        """(S, 3) horizontal closing axes: the minor axis of the horizontal spread of the points within
+        ``edge_radius`` of each seed horizontally and ``band`` of its height, turned by up to ``jitter_deg``."""
+        cfg = self.config
+        neighbours = cKDTree(points[:, :2]).query_ball_point(seed[:, :2], cfg.edge_radius, return_sorted=False)
+        spread = []
+        for s, nb in zip(seed, neighbours):
+            near = points[nb][np.abs(points[nb, 2] - s[2]) <= band]
+            spread.append(np.cov(near[:, :2].T) if len(near) > 2 else np.eye(2))
+        minor = np.linalg.eigh(np.array(spread).reshape(len(seed), 2, 2))[1][:, :, 0]  # eigenvalues ascending
+        jitter = np.radians(jitter_deg) * rng.uniform(-1.0, 1.0, len(seed))
+        cos, sin = np.cos(jitter), np.sin(jitter)
+        axis = np.zeros((len(seed), 3))
+        axis[:, 0] = cos * minor[:, 0] - sin * minor[:, 1]
+        axis[:, 1] = sin * minor[:, 0] + cos * minor[:, 1]
+        return axis
 
     def _poses(
         self, points: np.ndarray, pairs: _Pairs, table_z: float, rng: np.random.Generator
@@ -507,6 +574,32 @@ class AntipodalSampler:
         return cfg.weight_antipodal * antipodal + cfg.weight_centring * centring + cfg.weight_top * top
 
 
+def _between_pads(points: np.ndarray, X_WG: np.ndarray, opening: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Every point in every candidate's G (K, M, 3), and which lie between its open pads (K, M)."""
+    local = points @ X_WG[:, :3, :3] - np.einsum("kj,kji->ki", X_WG[:, :3, 3], X_WG[:, :3, :3])[:, None, :]
+    between = ((np.abs(local[..., 0]) <= opening[:, None] / 2) & (np.abs(local[..., 1]) <= gripper.PAD_WIDTH / 2)
+               & (np.abs(local[..., 2]) <= gripper.PAD_LENGTH / 2))
+    return local, between
+
+
+def _wall_upright(points: np.ndarray, X_WG: np.ndarray, opening: np.ndarray, cone: float,
+                  min_points: int = 5) -> np.ndarray:
+    """(K,) whether the wall between a rim pinch's pads stands within ``cone`` of z_G (step 4c): the slope of
+    x_G over z_G fitted to the points between the pads. A flared bowl's wall runs across the pads, so its
+    outer top edge and the inner face far down the far pad would make the two contacts."""
+    if len(X_WG) == 0:
+        return np.zeros(0, dtype=bool)
+    local, between = _between_pads(points, X_WG, opening)
+    count = between.sum(axis=1)
+    weight = between / np.maximum(count, 1)[:, None]
+    x, z = local[..., 0], local[..., 2]
+    mean_x, mean_z = (weight * x).sum(axis=1), (weight * z).sum(axis=1)
+    covariance = (weight * (x - mean_x[:, None]) * (z - mean_z[:, None])).sum(axis=1)
+    variance = (weight * (z - mean_z[:, None]) ** 2).sum(axis=1)
+    slope = np.abs(covariance) / np.maximum(variance, 1e-12)
+    return (count >= min_points) & (slope <= np.tan(cone))
+
+
 def _pad_contacts_ok(points: np.ndarray, normals: np.ndarray, X_WG: np.ndarray, opening: np.ndarray,
                      cone: float, patch: float = 0.002) -> np.ndarray:
     """(K,) whether the seen points where the closing pads will touch first make a frictional pinch (step 5b
@@ -516,10 +609,8 @@ def _pad_contacts_ok(points: np.ndarray, normals: np.ndarray, X_WG: np.ndarray, 
     if len(X_WG) == 0:
         return np.zeros(0, dtype=bool)
     # Every point in every candidate's G at once (K x M): cheaper than gathering neighbour lists.
-    local = points @ X_WG[:, :3, :3] - np.einsum("kj,kji->ki", X_WG[:, :3, 3], X_WG[:, :3, :3])[:, None, :]
+    local, between = _between_pads(points, X_WG, opening)
     x = local[..., 0]
-    between = ((np.abs(x) <= opening[:, None] / 2) & (np.abs(local[..., 1]) <= gripper.PAD_WIDTH / 2)
-               & (np.abs(local[..., 2]) <= gripper.PAD_LENGTH / 2))
     near = between & (x <= np.where(between, x, np.inf).min(axis=1, keepdims=True) + patch)
     far = between & (x >= np.where(between, x, -np.inf).max(axis=1, keepdims=True) - patch)
     near_normal = _unit(near.astype(float) @ normals + 1e-12)
@@ -530,6 +621,38 @@ def _pad_contacts_ok(points: np.ndarray, normals: np.ndarray, X_WG: np.ndarray, 
     length = np.linalg.norm(line, axis=1)
     along = np.where(length > 1e-9, line[:, 0] / np.maximum(length, 1e-9), 1.0)
     return between.any(axis=1) & faces & (along >= np.cos(cone))
+
+
+def _along_and_across(offsets: np.ndarray, axis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(S, M) each offset's component along its row's horizontal axis and across it horizontally."""
+    return np.einsum("smj,sj->sm", offsets, axis), np.einsum("smj,sj->sm", offsets, np.cross(axis, _UP))
+
+
+def _local_tops(points: np.ndarray, seed_ids: np.ndarray, radius: float, band: float) -> np.ndarray:
+    """(S,) whether each seed lies within ``band`` of the highest point within ``radius`` of it horizontally."""
+    if len(seed_ids) == 0:
+        return np.zeros(0, dtype=bool)
+    seeds = points[seed_ids]
+    neighbours = cKDTree(points[:, :2]).query_ball_point(seeds[:, :2], radius, return_sorted=False)
+    highest = np.array([points[nb, 2].max() for nb in neighbours])
+    return seeds[:, 2] >= highest - band
+
+
+def _rim_run(t: np.ndarray, in_band: np.ndarray, step: float) -> np.ndarray:
+    """(S, M) the points of each row's band that reach t = 0 (the seed) in ``step`` bins with no two empty
+    bins in a row: the wall a rim pinch holds, not the far side of the container at the same height."""
+    reach = gripper.MAX_OPENING
+    bins = int(np.ceil(reach / step))
+    index = np.floor(t / step).astype(np.int64) + bins  # the seed's bin is ``bins``
+    inside = in_band & (index >= 0) & (index < 2 * bins)
+    rows, cols = np.nonzero(inside)
+    occupied = np.zeros((len(t), 2 * bins + 2), bool)
+    occupied[rows, index[rows, cols]] = True
+    gap = ~occupied[:, :-1] & ~occupied[:, 1:]  # bins b and b + 1 both empty
+    above = np.where(gap[:, bins:].any(axis=1), gap[:, bins:].argmax(axis=1) + bins, 2 * bins)
+    below_gaps = gap[:, :bins][:, ::-1]  # from bin bins - 1 downward
+    below = np.where(below_gaps.any(axis=1), bins - below_gaps.argmax(axis=1), 0)
+    return inside & (index > below[:, None]) & (index < above[:, None]) & occupied[:, [bins]]
 
 
 def _wall_angle(t: np.ndarray, across: np.ndarray, in_slab: np.ndarray, half_width: float) -> np.ndarray:

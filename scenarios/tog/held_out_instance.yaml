@@ -1,7 +1,7 @@
 # Task-oriented grasping (FoundationGrasp, single-view wrist RGB-D). The `tog:` section is
 # fg_drake.trials.tog_config.TogConfig; every other key is the ordinary scenario's (docs/scenario.md).
-# Held-out instance: classes and tasks the checkpoint was trained on, instances no dataset ever held
-# (catalog ids 8-15; the dataset uses 0-7).
+# Held-out instance: classes and tasks the checkpoint was trained on (all 63 classes for the instance split's
+# checkpoint), instances no dataset ever held (catalog ids 8-15; the dataset uses 0-7).
 random_seed: 101
 # IK to 0.5 mm: at the default 3 mm, edge pinches of thin objects (knife, spoon) press the rounded half
 # of the handle and it squirts out (scenarios/thin_pick.yaml, docs/results.md).
@@ -12,6 +12,7 @@ trials:
   output_dir: runs/tog/held_out_instance
 tog:
   setting: held_out_instance
+  checkpoint: foundationgrasp_fast_instance_fold0.pt  # the held-out-instance split's evaluator
   classes_from: seen
   tasks_from: seen
   instance_ids: [8, 15]
