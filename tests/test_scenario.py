@@ -30,6 +30,11 @@ def test_overrides_apply(tmp_path):
     assert scenario.trials.count == 3 and scenario.random_seed == 5
 
 
+@pytest.mark.parametrize("path", sorted(scenarios_dir().rglob("*.yaml")), ids=lambda p: p.name)
+def test_every_shipped_scenario_loads(path):
+    assert load_scenario(path).source_path == str(path.resolve())
+
+
 def test_sampler_keys_load_from_yaml(tmp_path):
     """Every kind of sampler key (bool, float, list) reaches SamplerConfig: pydrake's yaml needs real type
     hints, so a postponed-annotations module made the whole section unloadable."""
