@@ -1,0 +1,17 @@
+# Task-oriented grasping (FoundationGrasp, single-view wrist RGB-D). The `tog:` section is
+# fg_drake.trials.tog_config.TogConfig; every other key is the ordinary scenario's (docs/scenario.md).
+# Commonsense rejection on classes the checkpoint has seen: every instruction pairs a held-out instance
+# (catalog ids 8-15) of a training class with a task it is not used for; success is a rejection.
+random_seed: 121
+planning:
+  position_tolerance: 0.0005
+trials:
+  count: 50
+  output_dir: runs/tog/commonsense_rejection_seen
+tog:
+  setting: commonsense_rejection_seen_classes
+  checkpoint: foundationgrasp_fast_instance_fold0.pt
+  classes_from: seen
+  tasks_from: seen
+  instance_ids: [8, 15]
+  reject_fraction: 1.0
