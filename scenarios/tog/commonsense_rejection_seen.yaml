@@ -9,7 +9,7 @@ trials:
   count: 50
   output_dir: runs/tog/commonsense_rejection_seen
 tog:
-  setting: commonsense_rejection_seen_classes
+  setting: commonsense_rejection_seen
   checkpoint: foundationgrasp_fast_instance_fold0.pt
   classes_from: seen
   tasks_from: seen
