@@ -20,10 +20,9 @@ from fg_drake.trials.runner import run_trials
 
 
 def _timed(scenario_path: Path, trials: int, workers: int, out: Path) -> tuple[float, dict]:
-    overrides = {"trials.count": trials}
-    scenario = load_scenario(scenario_path, overrides)
+    scenario = load_scenario(scenario_path, {"trials.count": trials})
     start = time.perf_counter()
-    summary = run_trials(scenario, out, console=Console(quiet=True), workers=workers, overrides=overrides)
+    summary = run_trials(scenario, out, console=Console(quiet=True), workers=workers)
     return time.perf_counter() - start, summary["settings"]
 
 

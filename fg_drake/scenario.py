@@ -105,6 +105,9 @@ class TrialsConfig:
     hold_seconds: float = 3.0
     lift_success_height: float = 0.05  # m the object must rise and stay raised
     output_dir: str = "runs/quickstart"
+    # Trials one process runs before a fresh one replaces it: pydrake 1.51 never frees a station diagram (20-100 MB
+    # a trial), so longer runs go to child processes (Ray workers with --workers). 0: all in this process.
+    trials_per_process: int = 25
 
 
 def _default_directives() -> list[ModelDirective]:
@@ -253,6 +256,9 @@ def validate(scenario: Scenario, path: Path | str) -> None:
         check_config(manipulation, f"{path}: manipulation[{index}]")
     if scenario.trials.count < 1:
         raise ScenarioError(f"{path}: trials.count: must be at least 1, got {scenario.trials.count}")
+    if scenario.trials.trials_per_process < 0:
+        raise ScenarioError(f"{path}: trials.trials_per_process: must be 0 (no recycling) or more, "
+                            f"got {scenario.trials.trials_per_process}")
     if not 1 <= scenario.trials.objects_per_trial <= len(scenario.objects):
         raise ScenarioError(
             f"{path}: trials.objects_per_trial: {scenario.trials.objects_per_trial} must be between 1 and the "

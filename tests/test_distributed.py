@@ -4,6 +4,7 @@ import json
 import time
 
 import pytest
+from recycled_items import records_without_times
 
 from fg_drake.cli import main
 from fg_drake.errors import FgDrakeError
@@ -33,9 +34,10 @@ def _tallies(out):
 
 
 def test_ray_tallies_equal_serial(tmp_path):
+    """Each Ray worker process is replaced after one trial here (--trials-per-process 1)."""
     scenario = str(scenarios_dir() / "quickstart.yaml")
-    assert main(["run", scenario, "--trials", "2", "--out", str(tmp_path / "serial")]) == 0
-    assert main(["run", scenario, "--trials", "2", "--out", str(tmp_path / "ray"), "--workers", "2"]) == 0
+    assert main(["run", scenario, "--trials", "3", "--out", str(tmp_path / "serial")]) == 0
+    assert main(["run", scenario, "--trials", "3", "--out", str(tmp_path / "ray"), "--workers", "2",
+                 "--trials-per-process", "1"]) == 0
     assert _tallies(tmp_path / "serial") == _tallies(tmp_path / "ray")
-    serial = sorted((tmp_path / "serial" / "trials.jsonl").read_text().splitlines())
-    assert len(serial) == 2
+    assert records_without_times(tmp_path / "serial") == records_without_times(tmp_path / "ray")

@@ -15,6 +15,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--trials", type=int, help="number of trials (overrides trials.count)")
     parser.add_argument("--seed", type=int, help="random seed (overrides random_seed)")
     parser.add_argument("--out", type=Path, help="output folder (overrides trials.output_dir)")
+    parser.add_argument("--trials-per-process", type=int, help="trials a process runs before a fresh one replaces "
+                        "it; 0 runs all in one (overrides trials.trials_per_process)")
     parser.add_argument("--method", choices=METHODS, help="TOG scenarios: score with this method instead "
                         "(overrides tog.method; the default output folder gets _METHOD appended)")
     parser.add_argument("--checkpoint", help="TOG scenarios: the checkpoint of --method (overrides tog.checkpoint)")
@@ -38,6 +40,8 @@ def _run(args: argparse.Namespace) -> int:
         overrides["trials.count"] = args.trials
     if args.seed is not None:
         overrides["random_seed"] = args.seed
+    if args.trials_per_process is not None:
+        overrides["trials.trials_per_process"] = args.trials_per_process
     for flag, key in (("method", "tog.method"), ("checkpoint", "tog.checkpoint")):
         if getattr(args, flag) is not None:
             overrides[key] = getattr(args, flag)
@@ -49,5 +53,5 @@ def _run(args: argparse.Namespace) -> int:
     if args.meshcat:
         meshcat = start_meshcat()
         print(f"meshcat: {meshcat.web_url()}")
-    run_trials(scenario, out_dir, meshcat, workers=args.workers, ray_address=args.ray_address, overrides=overrides)
+    run_trials(scenario, out_dir, meshcat, workers=args.workers, ray_address=args.ray_address)
     return 0

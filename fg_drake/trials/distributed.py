@@ -1,50 +1,35 @@
 """Trials on Ray: a local instance (``--workers N``) or an existing cluster (``--ray-address``).
 
-Each worker loads the scenario from its file (with the same overrides) and builds its own TrialSetup once;
-trials are independent given (seed, index), so the tallies equal a serial run's.
+Each trial is a Ray task; a worker process builds the scenario's TrialSetup on its first trial and keeps it.
+After ``per_process`` trials Ray replaces the worker (``max_calls``), which frees what pydrake leaks per trial
+(see fg_drake.trials.recycled). Trials are independent given (seed, index), so the tallies equal a serial run's.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from pathlib import Path
 
 from fg_drake.ray_cluster import init_ray
 from fg_drake.trials.records import TrialRecord
+from fg_drake.trials.worker import run_trial_from_text
 
 
-class _Worker:
-    """Holds one TrialSetup; runs trials by index and returns their records as JSON lines."""
-
-    def __init__(self, scenario_path: str, overrides: dict, cache_dir: str):
-        from fg_drake.scenario import load_scenario
-        from fg_drake.trials.pick import TrialSetup
-        from fg_drake.trials.runner import trial_function
-
-        scenario = load_scenario(scenario_path, overrides)
-        self._setup = TrialSetup.create(scenario, Path(cache_dir))
-        self._run: Callable = trial_function(scenario)
-
-    def run(self, index: int) -> str:
-        return self._run(self._setup, index).to_json()
-
-
-def run_on_ray(
-    scenario_path: str, overrides: dict, cache_dir: Path, todo: list[int], workers: int, ray_address: str | None
-) -> Iterator[TrialRecord]:
-    """Yield records as workers finish them (not in index order)."""
+def run_on_ray(text: str, cache_dir: Path, todo: list[int], workers: int, ray_address: str | None,
+               per_process: int) -> Iterator[TrialRecord]:
+    """Yield the records of trials ``todo`` of the scenario ``text`` as workers finish them (not in index order);
+    ``per_process`` 0 keeps each worker for the whole run."""
     import json
 
     import ray
 
     started = init_ray(workers, ray_address)
     try:
-        from ray.util import ActorPool
-
-        actor = ray.remote(num_cpus=1)(_Worker)
-        pool = ActorPool([actor.remote(scenario_path, overrides, str(cache_dir)) for _ in range(workers)])
-        for line in pool.map_unordered(lambda a, index: a.run.remote(index), todo):
-            yield TrialRecord.from_dict(json.loads(line))
+        task = ray.remote(num_cpus=1, max_calls=per_process)(run_trial_from_text)
+        pending = [task.remote((text, str(cache_dir), index)) for index in todo]
+        while pending:
+            finished, pending = ray.wait(pending, num_returns=1)
+            yield TrialRecord.from_dict(json.loads(ray.get(finished[0])))
     finally:
         if started:
             ray.shutdown()

@@ -17,7 +17,9 @@ from fg_drake.trials.distributed import run_on_ray
 from fg_drake.trials.pick import TrialSetup, run_pick_trial
 from fg_drake.trials.plots import plot_tally
 from fg_drake.trials.records import TrialRecord, append_record, read_records
+from fg_drake.trials.recycled import map_in_fresh_processes
 from fg_drake.trials.tally import print_tally, tally, wide_console
+from fg_drake.trials.worker import run_trial_from_text, scenario_text
 
 RECORDS_FILE, SUMMARY_FILE, PLOT_FILE = "trials.jsonl", "summary.json", "summary.png"
 
@@ -57,12 +59,11 @@ def run_trials(
     console: Console | None = None,
     workers: int = 1,
     ray_address: str | None = None,
-    overrides: dict | None = None,
 ) -> dict:
     """Run trials 0..count-1 that are not yet in ``out_dir``/trials.jsonl; return the summary.
 
-    With ``workers`` > 1 or a ``ray_address`` the trials run on Ray; ``overrides`` are the ones the scenario was
-    loaded with, so that every worker loads the same scenario.
+    With ``workers`` > 1 or a ``ray_address`` the trials run on Ray. Every worker process, local or on Ray, runs
+    at most ``trials.trials_per_process`` trials (see fg_drake.trials.recycled).
     """
     console = console or wide_console()
     check_workers(workers, ray_address)
@@ -77,8 +78,11 @@ def run_trials(
     if done:
         console.print(f"resuming: {len(done)} trials already in {records_path}, {len(todo)} to run")
     cache_dir = out_dir / "cache"
+    per_process = scenario.trials.trials_per_process
     if distributed:
-        stream = run_on_ray(scenario.source_path, overrides or {}, cache_dir, todo, workers, ray_address)
+        stream = run_on_ray(scenario_text(scenario), cache_dir, todo, workers, ray_address, per_process)
+    elif meshcat is None and 0 < per_process < len(todo):
+        stream = _run_recycled(scenario, cache_dir, todo, per_process)
     else:
         stream = _run_serial(scenario, cache_dir, todo, meshcat)
     columns = (TextColumn("[bold]trials"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(), TextColumn("{task.description}"))
@@ -103,6 +107,14 @@ def run_trials(
         table_json, table_png = save_manipulation_summary(records, out_dir)
         console.print(f"manipulation table: {table_json}, {table_png}")
     return summary
+
+
+def _run_recycled(scenario: Scenario, cache_dir: Path, todo: list[int], per_process: int) -> Iterator[TrialRecord]:
+    """Trials in order in a child process replaced every ``per_process`` trials (meshcat runs stay in this one)."""
+    text = scenario_text(scenario)
+    jobs = [(text, str(cache_dir), index) for index in todo]
+    for line in map_in_fresh_processes(run_trial_from_text, jobs, per_process):
+        yield TrialRecord.from_dict(json.loads(line))
 
 
 def _run_serial(scenario: Scenario, cache_dir: Path, todo: list[int], meshcat: Meshcat | None) -> Iterator[TrialRecord]:
