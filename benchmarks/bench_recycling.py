@@ -1,9 +1,10 @@
-"""Peak memory of a long trial run: every trial in one process against a fresh process every N trials.
+"""Peak memory of trial runs of two lengths: every trial in one process against a fresh process every N trials.
 
-Run: python benchmarks/bench_recycling.py [--trials 20] [--per-process 5] [--scenario scenarios/quickstart.yaml].
-pydrake 1.51 keeps every trial's station diagram alive, so one process grows with the run; the recycled run's
-peak should stay near one process's start-up plus N trials. Both runs use the same seed, so their tallies must
-match. Memory is the resident set of `fg-drake run` and its children, sampled every 0.2 s.
+Run: python benchmarks/bench_recycling.py [--trials 8 16] [--per-process 4] [--scenario scenarios/quickstart.yaml].
+pydrake 1.51 keeps every trial's station diagram alive, so one process grows with the run; a recycled run's
+peak stays at the parent plus one child of N trials, whatever the run's length. The figure is the growth of
+the peak per extra trial between the two lengths, each way. Runs of one length use the same seed, so their
+tallies must match. Memory is the resident set of `fg-drake run` and its children, sampled every 0.2 s.
 """
 
 from __future__ import annotations
@@ -56,19 +57,24 @@ def _run(scenario: Path, trials: int, per_process: int, out: Path) -> tuple[floa
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--trials", type=int, default=20)
-    parser.add_argument("--per-process", type=int, default=5)
+    parser.add_argument("--trials", type=int, nargs=2, default=[8, 16], metavar=("SHORT", "LONG"))
+    parser.add_argument("--per-process", type=int, default=4)
     parser.add_argument("--scenario", type=Path, default=scenarios_dir() / "quickstart.yaml")
     args = parser.parse_args()
     root = Path(tempfile.mkdtemp())
-    results = {}
+    short, long = args.trials
+    growth, tallies = {}, {}
     for label, per_process in (("one process", 0), (f"fresh every {args.per_process}", args.per_process)):
-        results[label] = _run(args.scenario, args.trials, per_process, root / str(per_process))
-        seconds, peak, _ = results[label]
-        print(f"{label}: {args.trials} trials in {seconds:.1f} s, peak {peak:.0f} MB")
-    (one_s, one_mb, one_t), (fresh_s, fresh_mb, fresh_t) = results.values()
-    print(f"peak memory fresh / one: {fresh_mb / one_mb:.2f}; wall fresh / one: {fresh_s / one_s:.2f}; "
-          f"tallies equal: {one_t == fresh_t}")
+        peaks = []
+        for trials in (short, long):
+            seconds, peak, tallies[label, trials] = _run(args.scenario, trials, per_process,
+                                                          root / f"{per_process}_{trials}")
+            peaks.append(peak)
+            print(f"{label}: {trials} trials in {seconds:.1f} s, peak {peak:.0f} MB")
+        growth[label] = (peaks[1] - peaks[0]) / (long - short)
+    same = all(tallies["one process", n] == tallies[f"fresh every {args.per_process}", n] for n in (short, long))
+    print("peak growth per extra trial: " + ", ".join(f"{label} {mb:.1f} MB" for label, mb in growth.items())
+          + f"; tallies equal: {same}")
 
 
 if __name__ == "__main__":
