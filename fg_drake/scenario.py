@@ -22,7 +22,7 @@ from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.sensors import CameraConfig
 from pydrake.visualization import VisualizationConfig
 
-from fg_drake.errors import ScenarioError
+from fg_drake.errors import FgDrakeError, ScenarioError
 from fg_drake.grasping.sampler import SamplerConfig
 from fg_drake.manipulation.config import ManipulationConfig, check_config
 from fg_drake.trials.tog_config import TogConfig, check_tog_config
@@ -247,6 +247,10 @@ def validate(scenario: Scenario, path: Path | str) -> None:
         raise ScenarioError(f"{path}: robot.home_q: needs 7 joint positions, got {len(scenario.robot.home_q)}")
     if not 20.0 <= scenario.robot.grip_force <= 235.0:
         raise ScenarioError(f"{path}: robot.grip_force: {scenario.robot.grip_force} N is outside 20-235 N")
+    try:
+        scenario.sampler.check()
+    except FgDrakeError as error:
+        raise ScenarioError(f"{path}: {error}") from None
     if scenario.tog is not None:
         check_tog_config(scenario.tog, f"{path}: tog")
     for index, manipulation in enumerate(scenario.manipulation):

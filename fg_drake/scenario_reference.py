@@ -22,6 +22,9 @@ PYDRAKE_SECTIONS = {
 
 def _type_name(kind: object) -> str:
     origin = typing.get_origin(kind)
+    args = typing.get_args(kind)
+    if len(args) == 2 and type(None) in args:  # X | None: a section that may be left out
+        return f"{_type_name(next(a for a in args if a is not type(None)))} or null"
     if origin is list:
         return f"list[{_type_name(typing.get_args(kind)[0])}]"
     if origin is dict:

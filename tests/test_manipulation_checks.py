@@ -141,6 +141,28 @@ def test_rest_leaves_the_middle_of_a_flat_tool_free(tmp_path: Path):
         assert underside - 0.001 <= 2 * half_height <= underside + 0.02
 
 
+def test_rack_holds_a_knife_on_its_edge(tmp_path: Path):
+    """The knife-handover rack: at each end a block with two walls that stand either side of the knife's section
+    there, a slot as deep as ``stand_slot``, the blade between the blocks free."""
+    config = ManipulationConfig(task="knife_handover", tool="knife", tool_instance=1, receptacle="receiver",
+                                tool_roll_deg=90.0, stand_height=0.02, stand_slot=0.012)
+    scene = build_task_scene(config, np.random.default_rng(0), tmp_path)
+    walls = [tuple(map(float, m)) for m in
+             re.findall(r'<collision name="slot_\d_\d"><pose>(\S+) (\S+) (\S+)', scene.stand.sdf_text)]
+    assert len(walls) == 4
+    points_S = scene.X_WS.inverse().multiply(scene.X_WO.multiply(scene.tool_object.combined_mesh().vertices.T)).T
+    for x, y_a, y_b in ((walls[0][0], walls[0][1], walls[1][1]), (walls[2][0], walls[2][1], walls[3][1])):
+        section = points_S[np.abs(points_S[:, 0] - x) <= 0.015]
+        low, high = sorted((y_a, y_b))
+        assert low + 0.005 <= section[:, 1].min() and section[:, 1].max() <= high - 0.005  # walls either side
+        assert high - low <= np.ptp(section[:, 1]) + 0.01 + 0.0025  # with 1 mm of play per side
+    blocks = [float(z) for z in re.findall(r'<collision name="block_\d"><pose>\S+ \S+ (\S+)', scene.stand.sdf_text)]
+    for k, (_, _, z) in enumerate(walls):
+        assert z == pytest.approx(2 * blocks[k // 2] + config.stand_slot / 2, abs=1e-5)  # rising from the block top
+    blade_x = scene.X_WS.inverse().multiply(scene.X_WO.multiply(scene.tool_object.parts["blade_spine"].centroid))[0]
+    assert min(abs(blade_x - w[0]) for w in walls) > 0.03  # the blade's middle is between the blocks
+
+
 def _top_grasp(scene, parts: tuple[str, ...]) -> RigidTransform:
     return RigidTransform(RotationMatrix.MakeXRotation(np.pi),
                           np.mean([scene.tool_object.parts[p].centroid for p in parts], axis=0))

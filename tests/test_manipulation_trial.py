@@ -59,6 +59,17 @@ def test_one_robot_nail_pounding_trial(tmp_path: Path):
     assert manipulation.passed == (record.details.get("nail_depth", 0.0) >= scenario.manipulation[0].min_nail_depth)
 
 
+def test_one_robot_knife_handover_trial(tmp_path: Path):
+    """The knife stands in its rack; a rim pinch holds the spine only, and the handle is presented to the
+    receiver. Trial 2 of the shipped scenario (knife_001) succeeds end to end."""
+    scenario = load_scenario(scenarios_dir() / "manipulation" / "knife_handover.yaml")
+    record = run_manipulation_trial(TrialSetup.create(scenario, tmp_path), 2)
+    assert record.stages["action"].passed, record.stages
+    assert record.details["held_parts"] == ["blade_spine"]
+    assert record.stages["manipulation"].passed, record.stages
+    assert record.details["handle_angle_deg"] <= scenario.manipulation[0].max_handover_angle_deg
+
+
 def _record(trial: int, task: str, stages: dict[str, tuple[bool, str]]) -> TrialRecord:
     record = TrialRecord(scenario="all_tasks.yaml", seed=1, trial=trial, setting=task, object_class="hammer")
     for stage, (passed, reason) in stages.items():

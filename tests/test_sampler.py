@@ -11,7 +11,7 @@ from fg_drake.errors import FgDrakeError
 from fg_drake.grasping import gripper
 from fg_drake.grasping.candidates import GraspCandidate, expressed_in, stack_poses
 from fg_drake.grasping.collision import SceneCollision, hand_boxes, table_collisions
-from fg_drake.grasping.ground_truth import GraspLabeler
+from fg_drake.grasping.ground_truth import GraspLabeler, TablePlane
 from fg_drake.grasping.sampler import AntipodalSampler, SamplerConfig
 from fg_drake.objects import catalog
 from fg_drake.objects.model import AnnotatedObject
@@ -225,7 +225,7 @@ def test_flat_utensils_get_edge_pinches_that_clear_the_table(class_name, instanc
         assert not brute_force_hits(c, cloud.points)
         pad_bottom = c.position[2] - gripper.PAD_LENGTH / 2
         assert pad_bottom <= height - config.pad_edge_margin  # the pads reach down the object's side walls
-        contact = labeler.contact(c.X_WG, c.width, table_z_in_O=TABLE_Z)
+        contact = labeler.contact(c.X_WG, c.width, table=TablePlane.level(TABLE_Z))
         assert "closes on nothing" not in contact.reason and "collides" not in contact.reason, contact.reason
         stable += contact.stable
     assert stable >= len(candidates) // 3
@@ -302,7 +302,7 @@ def test_pad_contact_check_keeps_the_pinches_that_hold_a_slanted_rim(yaw_deg) ->
         )
         pinches = [c for c in candidates if not c.edge]
         assert len(pinches) >= 10
-        stable[check] = np.mean([labeler.contact(c.X_WG, c.width, table_z_in_O=TABLE_Z).stable for c in pinches])
+        stable[check] = np.mean([labeler.contact(c.X_WG, c.width, table=TablePlane.level(TABLE_Z)).stable for c in pinches])
     assert stable[False] <= 0.2 and stable[True] >= 0.5
 
 
@@ -330,4 +330,33 @@ def test_rim_pinches_straddle_the_wall_of_a_cup_wider_than_the_stroke() -> None:
             config.cone
         )  # across the wall, radially
         assert not brute_force_hits(c, cloud.points)
-    assert np.mean([labeler.contact(c.X_WG, c.width, table_z_in_O=TABLE_Z).stable for c in rims]) >= 0.5
+    assert np.mean([labeler.contact(c.X_WG, c.width, table=TablePlane.level(TABLE_Z)).stable for c in rims]) >= 0.5
+
+
+def test_rim_pinches_hold_a_thin_plate_standing_on_its_edge():
+    """A 2 mm plate standing on its edge, 2 cm above the table (a knife in its rack): its top is one voxel of the
+    segment wide and its normals point sideways, so only a rim pinch holds it. With ``rim_min_width`` below the
+    voxel, rim pinches close across the plate from straight above, raised by ``rim_lifts`` so that the pads
+    cover only its top band, and hold by ground truth."""
+    length, thick, height, lift = 0.16, 0.002, 0.03, 0.02
+    plate = trimesh.creation.box((length, thick, height))
+    plate.apply_translation([0.0, 0.0, lift + height / 2])
+    cloud, segments = view_of(plate)
+    config = SamplerConfig(rim_pinch=True, rim_min_width=0.001, rim_lifts=[0.02, 0.024, 0.028])
+    found = AntipodalSampler(config).sample_all(
+        segments[1].points, segments[1].normals, cloud.points, TABLE_Z, np.random.default_rng(0)
+    )
+    stiff = AntipodalSampler(SamplerConfig(rim_pinch=True)).sample_all(
+        segments[1].points, segments[1].normals, cloud.points, TABLE_Z, np.random.default_rng(0)
+    )
+    rims = [c for c in found if c.edge and abs(c.closing_axis[1]) >= np.cos(config.cone)]
+    assert len(rims) >= 10 and len(rims) > 2 * len([c for c in stiff if c.edge])
+    top = lift + height
+    pad_bottoms = [c.position[2] - gripper.PAD_LENGTH / 2 for c in rims]
+    assert max(pad_bottoms) >= top - 0.01  # some hold only the top centimetre
+    labeler = GraspLabeler(AnnotatedObject("plate", "0", {"whole": plate}))
+    stable = [labeler.contact(c.X_WG, c.width, table=TablePlane.level(TABLE_Z)).stable for c in rims]
+    assert np.mean(stable) >= 0.5
+    for c in rims:
+        assert abs(c.position[1]) <= 0.004  # centred on the plate
+        assert not brute_force_hits(c, cloud.points)

@@ -42,6 +42,29 @@ _HAND_BOX_NAMES = ("palm", "finger +x", "finger -x", "pad +x", "pad -x")
 
 
 @dataclass(frozen=True)
+class TablePlane:
+    """The table top in the object's frame O: a point p_O lies ``up_O @ p_O - height`` above it.
+
+    An object lying in any pose has its own plane: a knife standing on its edge has O's z axis horizontal, so
+    the table is not a plane z_O = const for it.
+    """
+
+    up_O: np.ndarray  # unit +z_W, expressed in O
+    height: float  # m, the table's offset along up_O
+
+    @staticmethod
+    def level(z: float) -> TablePlane:
+        """The table z_O = z under an object standing upright in O."""
+        return TablePlane(np.array([0.0, 0.0, 1.0]), z)
+
+    @staticmethod
+    def under(X_WO: np.ndarray, table_z: float) -> TablePlane:
+        """The table z_W = ``table_z`` seen from an object posed at X_WO (4 x 4)."""
+        X_WO = np.asarray(X_WO, dtype=float)
+        return TablePlane(X_WO[2, :3].copy(), table_z - float(X_WO[2, 3]))
+
+
+@dataclass(frozen=True)
 class GraspContact:
     """The task-independent outcome of closing one grasp: stable or why not, and what the pads touch."""
 
@@ -129,7 +152,7 @@ class GraspLabeler:
         p_GS = (self._surface - X_OG[:3, 3]) @ X_OG[:3, :3]
         return bool(np.any(np.all(np.abs(p_GS - box.center) < box.size / 2 - COLLISION_MARGIN, axis=1)))
 
-    def _collision(self, X_OG: np.ndarray, width: float, table_z_in_O: float | None) -> str | None:
+    def _collision(self, X_OG: np.ndarray, width: float, table: TablePlane | None) -> str | None:
         """Which hand box, if any, hits the object or the table before closing."""
         boxes = gripper.collision_boxes(width)
         for name, box in zip(_HAND_BOX_NAMES, boxes):
@@ -141,13 +164,14 @@ class GraspLabeler:
         for name, hit in zip(_HAND_BOX_NAMES, inside.any(axis=1)):
             if hit:
                 return f"{name} is inside the object"
-        if table_z_in_O is not None:
+        if table is not None:
+            up_G = X_OG[:3, :3].T @ table.up_O  # heights of points in G: up_G @ p_G + up_O @ p_OG
             for name, grid in zip(_HAND_BOX_NAMES, (_box_grid(b, 0.0) for b in boxes)):
-                if np.min(grid @ X_OG[2, :3] + X_OG[2, 3]) < table_z_in_O + TABLE_CLEARANCE:
+                if np.min(grid @ up_G) + table.up_O @ X_OG[:3, 3] < table.height + TABLE_CLEARANCE:
                     return f"{name} collides with the table"
         return None
 
-    def contact(self, X_OG: np.ndarray, width: float, table_z_in_O: float | None = None) -> GraspContact:
+    def contact(self, X_OG: np.ndarray, width: float, table: TablePlane | None = None) -> GraspContact:
         """Close the grasp (X_OG, opening ``width``) on the object and report the contact geometry."""
         X_OG = np.asarray(X_OG, dtype=float)
         if X_OG.shape != (4, 4):
@@ -156,7 +180,7 @@ class GraspLabeler:
             raise FgDrakeError(f"grasp width {width:.4f} m outside (0, {gripper.MAX_OPENING}] m")
         none = frozenset()
         empty = np.zeros((0, 3))
-        collision = self._collision(X_OG, width, table_z_in_O)
+        collision = self._collision(X_OG, width, table)
         if collision is not None:
             return GraspContact(False, collision, none, 0.0, empty)
 
@@ -246,10 +270,10 @@ class GraspLabeler:
         X_OG: np.ndarray,
         width: float,
         tasks: list[str] | tuple[str, ...],
-        table_z_in_O: float | None = None,
+        table: TablePlane | None = None,
     ) -> dict[str, GraspLabel]:
         """One grasp's labels for many tasks, closing it only once."""
-        contact = self.contact(X_OG, width, table_z_in_O)
+        contact = self.contact(X_OG, width, table)
         return {task: self.label(contact, task) for task in tasks}
 
 
@@ -270,8 +294,8 @@ def labeler_for(obj: AnnotatedObject) -> GraspLabeler:
 
 
 def label_grasp(
-    obj: AnnotatedObject, X_OG: np.ndarray, width: float, task: str, table_z_in_O: float | None = None
+    obj: AnnotatedObject, X_OG: np.ndarray, width: float, task: str, table: TablePlane | None = None
 ) -> GraspLabel:
     """The ground-truth label of grasp (X_OG, ``width``) on ``obj`` for ``task``; see the module docstring."""
     labeler = labeler_for(obj)
-    return labeler.label(labeler.contact(X_OG, width, table_z_in_O), task)
+    return labeler.label(labeler.contact(X_OG, width, table), task)

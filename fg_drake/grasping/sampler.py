@@ -42,7 +42,9 @@ Steps (all batched in numpy):
    touch). The contacts are the walls at the middle of that band.
 4c. Rim pinch (``rim_pinch``; containers wider than the stroke: cups, mugs, pots): at a seed that is a local
    top (the highest point within 2 ``rim_gap`` of it, up to half ``rim_band``) whose edge-pinch slab is wider
-   than the stroke, the seed may sit on a thin wall's top edge (its normal, averaged down both faces, often
+   than the stroke, or a local top with a sideways normal whose slab is at most ``rim_max_width`` wide (a thin
+   plate standing on its edge: a knife in a rack, a handle loop standing up), the seed may sit on a thin
+   wall's top edge (its normal, averaged down both faces, often
    points sideways; such seeds make rim pinches only). The closing axis is the narrow direction of the points
    within ``rim_band`` of the seed's height, not jittered (``rim_jitter_deg``: a curved wall turned off the
    radial direction touches the inner pad at one edge only). The wall is the run of those points along the
@@ -128,6 +130,11 @@ class SamplerConfig:
     weight_top: float = 0.1
 
     def __post_init__(self) -> None:
+        self.check()
+
+    def check(self) -> None:
+        """Raise FgDrakeError naming the first bad value (pydrake's yaml sets fields after __post_init__, so a
+        loaded config is checked again by the scenario)."""
         weights = self.weight_antipodal + self.weight_centring + self.weight_top
         if not np.isclose(weights, 1.0):
             raise FgDrakeError(f"sampler score weights must sum to 1, got {weights}")
@@ -381,7 +388,7 @@ class AntipodalSampler:
         t, across = _along_and_across(offsets, axis)
         in_slab = np.abs(across) <= cfg.extent_radius
         span = np.where(in_slab, t, -np.inf).max(axis=1) - np.where(in_slab, t, np.inf).min(axis=1)
-        rim = tops & (span > gripper.MAX_OPENING - cfg.width_margin)
+        rim = tops & ((span > gripper.MAX_OPENING - cfg.width_margin) | (rim_only & (span <= cfg.rim_max_width)))
         if rim.any():  # across the wall at the seed's height: the band's own narrow direction
             level = np.abs(offsets[rim, :, 2]) <= cfg.rim_band
             axis[rim] = self._narrow_axes(points, seed[rim], cfg.rim_band, cfg.rim_jitter_deg, rng)

@@ -162,7 +162,7 @@ def _grasps(points: np.ndarray, normals: np.ndarray, count: int, rng: np.random.
 
 def build_instance(job: Job, config: BuildConfig, tasks: tuple[str, ...] = TASKS) -> InstanceShard:
     """Everything stored for one instance (see the module docstring); deterministic in (job, config)."""
-    from fg_drake.grasping.ground_truth import labeler_for
+    from fg_drake.grasping.ground_truth import TablePlane, labeler_for
     from fg_drake.objects.annotations import default_table
     from fg_drake.objects.catalog import generate
     from fg_drake.objects.render import render_views
@@ -189,7 +189,7 @@ def build_instance(job: Job, config: BuildConfig, tasks: tuple[str, ...] = TASKS
     labeler = labeler_for(obj)
     labels = np.zeros((len(chosen), len(tasks)), dtype=np.int8)
     for g, (candidate, table_z) in enumerate(chosen):
-        contact = labeler.contact(candidate.X_WG, candidate.width, table_z)
+        contact = labeler.contact(candidate.X_WG, candidate.width, TablePlane.level(table_z))
         labels[g] = [labeler.label(contact, task).positive for task in tasks]
     table = default_table()
     compatible = np.array(

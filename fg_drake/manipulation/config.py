@@ -12,6 +12,7 @@ import dataclasses as dc
 from pathlib import Path
 
 from fg_drake.errors import FgDrakeError
+from fg_drake.grasping.sampler import SamplerConfig
 
 # Tools fg_drake builds itself (no catalog class has them): an articulated bottle and a squeeze bottle.
 CAPPED_BOTTLE, SQUEEZE_BOTTLE = "capped bottle", "squeeze bottle"
@@ -84,6 +85,10 @@ class ManipulationConfig:
     tool_roll_deg: float = 0.0  # roll about the tool's x axis before the yaw (90 lays a bottle on its side)
     placement_jitter: float = 0.02  # m, uniform jitter of both placements per trial
     stand_height: float = 0.0  # m; > 0 rests the tool on two blocks under its ends, its underside this high
+    stand_slot: float = 0.0  # m; > 0: the blocks hold the tool's section in slots this deep (a knife on its edge)
+    # The grasp sampler for this task's trials, in place of the scenario's ``sampler:`` (keys as there; unset keys
+    # take their defaults): a knife standing in its rack needs rim pinches that hold only the spine.
+    sampler: SamplerConfig | None = None
     num_beans: int = 20
     bean_radius: float = 0.005
     min_sweep_length: float = 0.10  # cleaning / washing: contact path length on the target surface
@@ -128,6 +133,15 @@ def check_config(config: ManipulationConfig, where: str = "manipulation") -> Tas
             raise FgDrakeError(f"{where}.{key}: must be positive, got {getattr(config, key)}")
     if not 0.0 <= config.stand_height <= 0.15:
         raise FgDrakeError(f"{where}.stand_height: {config.stand_height} m is outside 0-0.15 m")
+    if not 0.0 <= config.stand_slot <= 0.05:
+        raise FgDrakeError(f"{where}.stand_slot: {config.stand_slot} m is outside 0-0.05 m")
+    if config.stand_slot > 0 and config.stand_height <= 0:
+        raise FgDrakeError(f"{where}.stand_slot: the slots are cut in the stand's blocks; set stand_height > 0 too")
+    if config.sampler is not None:
+        try:
+            config.sampler.check()
+        except FgDrakeError as error:
+            raise FgDrakeError(f"{where}.{error}") from None
     if config.strikes < 1:
         raise FgDrakeError(f"{where}.strikes: must be at least 1, got {config.strikes}")
     if not 20.0 <= config.squeeze_force <= 235.0:

@@ -388,6 +388,7 @@ def build_task_scene(config: ManipulationConfig, rng: np.random.Generator, cache
 
 
 REST_LENGTH, REST_INSET = 0.03, 0.005  # m along the tool's long axis: each block's length, its inset from the end
+SLOT_WALL, SLOT_CLEARANCE = 0.01, 0.001  # m: a slotted block's wall thickness, and the play either side of the tool
 
 
 def _stand(config: ManipulationConfig, obj: AnnotatedObject, X_WO: RigidTransform, table_z: float
@@ -395,7 +396,8 @@ def _stand(config: ManipulationConfig, obj: AnnotatedObject, X_WO: RigidTransfor
     """A rest of two heavy blocks, one under each end of the tool, each as high as the tool's underside above
     it: the tool lies level with its middle free, so a flat tool (a spoon, a knife) can be grasped from above
     anywhere between them without a finger meeting a block (a single block under the centre of mass is where
-    the best-scored grasps are, and the fingers knocked the tool off it)."""
+    the best-scored grasps are, and the fingers knocked the tool off it). With ``stand_slot`` each block also
+    has two walls that hold the tool's section in a slot that deep: a knife stands on its edge in them."""
     use = TASKS[config.task].tools[config.tool]
     mesh = obj.combined_mesh()
     points = np.asarray(trimesh.sample.sample_surface(mesh, 5000, seed=0)[0])  # dense: the blocks' spans are short
@@ -404,19 +406,31 @@ def _stand(config: ManipulationConfig, obj: AnnotatedObject, X_WO: RigidTransfor
     work = X_WO.rotation() @ np.mean([obj.parts[p].centroid for p in use.work], axis=0)
     axis = np.array([work[0] - com[0], work[1] - com[1], 0.0])
     axis /= np.linalg.norm(axis)
+    across_axis = np.cross([0, 0, 1.0], axis)
     along, height = (vertices - com) @ axis, vertices[:, 2] - vertices[:, 2].min()
-    width = float(np.ptp(vertices @ np.cross([0, 0, 1.0], axis))) + 0.01
+    across = (vertices - com) @ across_axis
+    width = float(np.ptp(across)) + 0.01 + (2 * SLOT_WALL if config.stand_slot > 0 else 0.0)
     centers = [along.max() - REST_INSET - REST_LENGTH / 2, along.min() + REST_INSET + REST_LENGTH / 2]
     middle = float(np.mean(centers))
+    # Slotted blocks are centred under the tool's section (their walls must lie either side of it); plain ones
+    # under its centre of mass.
+    offset = float(np.mean([across.min(), across.max()])) if config.stand_slot > 0 else 0.0
     blocks = []
     for k, center in enumerate(centers):
         under = np.abs(along - center) <= REST_LENGTH / 2
         h = config.stand_height + float(height[under].min())
-        blocks.append(_shape(f"block_{k}", (center - middle, 0, h / 2, 0, 0, 0), _box(REST_LENGTH, width, h),
-                             "0.55 0.4 0.3 1"))
-    p_W = X_WO.translation() + com + axis * middle
+        x = center - middle
+        blocks.append(_shape(f"block_{k}", (x, 0, h / 2, 0, 0, 0), _box(REST_LENGTH, width, h), "0.55 0.4 0.3 1"))
+        if config.stand_slot > 0:
+            low = under & (height <= height[under].min() + config.stand_slot)
+            sides = (across[low].min() - offset - SLOT_CLEARANCE - SLOT_WALL / 2,
+                     across[low].max() - offset + SLOT_CLEARANCE + SLOT_WALL / 2)
+            z = h + config.stand_slot / 2
+            blocks += [_shape(f"slot_{k}_{j}", (x, y, z, 0, 0, 0), _box(REST_LENGTH, SLOT_WALL, config.stand_slot),
+                              "0.55 0.4 0.3 1") for j, y in enumerate(sides)]
+    p_W = X_WO.translation() + com + axis * middle + across_axis * offset
     X_WS = RigidTransform(RollPitchYaw(0, 0, float(np.arctan2(axis[1], axis[0]))), [p_W[0], p_W[1], table_z + 0.0005])
-    size = (abs(centers[0] - centers[1]) + REST_LENGTH, width, config.stand_height)
+    size = (abs(centers[0] - centers[1]) + REST_LENGTH, width, config.stand_height + config.stand_slot)
     sdf = _model("stand", f'<link name="stand">{_inertia(3.0, size)}{"".join(blocks)}</link>')
     return SceneObject("stand", "stand", sdf_text=sdf, class_name="stand"), X_WS
 

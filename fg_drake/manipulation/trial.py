@@ -11,6 +11,7 @@ that knows the receptacle as a box.
 
 from __future__ import annotations
 
+import dataclasses as dc
 import time
 from pathlib import Path
 
@@ -19,7 +20,8 @@ from pydrake.geometry import Meshcat
 from pydrake.math import RigidTransform
 
 from fg_drake.grasping.candidates import GraspCandidate
-from fg_drake.grasping.ground_truth import label_grasp, labeler_for
+from fg_drake.grasping.ground_truth import TablePlane, label_grasp, labeler_for
+from fg_drake.grasping.sampler import AntipodalSampler
 from fg_drake.manipulation.checks import Probe, make_check, monitor_with
 from fg_drake.manipulation.config import OWN_TOOLS, TASKS
 from fg_drake.manipulation.primitives import Segment, plan_primitive
@@ -72,7 +74,7 @@ def perceive_tool(
 
 
 def task_grasp_label(obj: AnnotatedObject, X_OG: np.ndarray, width: float, task: str,
-                     table_z_in_O: float | None = None) -> tuple[bool, frozenset[str], str]:
+                     table: TablePlane | None = None) -> tuple[bool, frozenset[str], str]:
     """Ground truth: is the grasp stable and on the parts the task holds? (positive, touched parts, reason).
 
     Catalog tools follow the annotation table's rule for the task's TaskGrasp verb; the two tools fg_drake builds
@@ -80,9 +82,9 @@ def task_grasp_label(obj: AnnotatedObject, X_OG: np.ndarray, width: float, task:
     """
     spec = TASKS[task]
     if obj.class_name not in OWN_TOOLS:
-        label = label_grasp(obj, X_OG, width, spec.verb, table_z_in_O)
+        label = label_grasp(obj, X_OG, width, spec.verb, table)
         return label.positive, label.touched_parts, label.reason
-    contact = labeler_for(obj).contact(X_OG, width, table_z_in_O)
+    contact = labeler_for(obj).contact(X_OG, width, table)
     hold = set(spec.tools[obj.class_name].hold)
     if not contact.stable:
         return False, contact.touched_parts, contact.reason
@@ -100,10 +102,10 @@ def choose_grasp(candidates: list[GraspCandidate], obj: AnnotatedObject, X_WO: R
     FoundationGrasp evaluator replaces this choice.
     """
     X_OW = X_WO.inverse()
-    table_z_in_O = float(X_OW.multiply([*X_WO.translation()[:2], table_z])[2])
+    table = TablePlane.under(X_WO.GetAsMatrix4(), table_z)
     for k in sorted(range(len(candidates)), key=lambda i: -candidates[i].score):
         X_OG = X_OW.GetAsMatrix4() @ candidates[k].X_WG
-        if task_grasp_label(obj, X_OG, candidates[k].width, task, table_z_in_O)[0]:
+        if task_grasp_label(obj, X_OG, candidates[k].width, task, table)[0]:
             return k
     return None
 
@@ -217,7 +219,8 @@ def run_manipulation_trial(setup: TrialSetup, index: int, meshcat: Meshcat | Non
     sim.advance(scenario.trials.settle_seconds)
 
     t0 = time.perf_counter()
-    _, candidates, reason = perceive_tool(sim, setup, rng, scene.X_WO.translation())
+    task_setup = setup if config.sampler is None else dc.replace(setup, sampler=AntipodalSampler(config.sampler))
+    _, candidates, reason = perceive_tool(sim, task_setup, rng, scene.X_WO.translation())
     record.details["candidates"] = len(candidates)
     if not record.record("perception", bool(candidates), reason, time.perf_counter() - t0):
         return finish_record(record, sim, wall_start)

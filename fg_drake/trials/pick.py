@@ -44,7 +44,9 @@ APPROACH_SPEED_SCALE = 0.25  # fraction of the velocity scale for the last 10 cm
 LIFT_SPEED_SCALE = 0.5
 SETTLE_SECONDS = 0.2  # s the arm is given after a trajectory ends before the next stage
 CLOSE_MARGIN_SECONDS = 0.3  # s beyond the time the fingers need to close fully
-MIN_HELD_WIDTH = 0.002  # m: a closed gap below this means the fingers met nothing
+# m: a closed gap below this means the fingers met nothing. Closed on nothing, the gap reads 0 (the finger joints'
+# limit); a 1.8-2.5 mm knife blade squeezed at 100 N reads 0.8-1.4 mm (the pads are compliant), which 2 mm refused.
+MIN_HELD_WIDTH = 0.0005
 MAX_APPROACH_SHIFT = 0.02  # m the object may move while the open hand reaches the grasp pose
 MAX_APPROACH_TILT_DEG = 15.0
 
