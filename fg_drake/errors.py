@@ -7,3 +7,10 @@ class FgDrakeError(Exception):
 
 class ScenarioError(FgDrakeError):
     """A scenario file that cannot be loaded: the message names the file and the key."""
+
+
+class PhysicsDiverged(RuntimeError):
+    """The simulation's state became non-finite: a trial outcome (the trial fails at its stage), not a user error.
+
+    Raised from inside the simulator's step, before Drake's own check would abort the whole process.
+    """

@@ -291,18 +291,25 @@ def test_inferred_pinches_of_an_upright_cylinder_stay_stable() -> None:
 @pytest.mark.parametrize("yaw_deg", [0.0, 100.0])
 def test_pad_contact_check_keeps_the_pinches_that_hold_a_slanted_rim(yaw_deg) -> None:
     """A colander's flared, perforated wall: where the pads will first touch decides whether a rim pinch
-    holds. Without the check most non-edge pinches slip by ground truth; with it, the ones kept mostly hold."""
+    holds. Without the check most non-edge pinches slip by ground truth; with it, the ones kept mostly hold.
+    Pooled over four sampler seeds: one seed keeps only 5 to 24 pinches, too few for a fraction."""
     obj = flat_catalog_object("colander", 1, yaw_deg)
     cloud, segments = view_of(obj.combined_mesh())
     labeler = GraspLabeler(obj)
     stable = {}
     for check in (False, True):
-        candidates = AntipodalSampler(SamplerConfig(pad_contact_check=check)).sample_all(
-            segments[1].points, segments[1].normals, cloud.points, TABLE_Z, np.random.default_rng(0)
-        )
-        pinches = [c for c in candidates if not c.edge]
-        assert len(pinches) >= 10
-        stable[check] = np.mean([labeler.contact(c.X_WG, c.width, table=TablePlane.level(TABLE_Z)).stable for c in pinches])
+        sampler = AntipodalSampler(SamplerConfig(pad_contact_check=check))
+        pinches = [
+            c
+            for seed in range(4)
+            for c in sampler.sample_all(
+                segments[1].points, segments[1].normals, cloud.points, TABLE_Z, np.random.default_rng(seed)
+            )
+            if not c.edge
+        ]
+        assert len(pinches) >= 30
+        table = TablePlane.level(TABLE_Z)
+        stable[check] = np.mean([labeler.contact(c.X_WG, c.width, table=table).stable for c in pinches])
     assert stable[False] <= 0.2 and stable[True] >= 0.5
 
 

@@ -6,6 +6,7 @@ import pytest
 
 from fg_drake.paths import scenarios_dir
 from fg_drake.scenario import load_scenario
+from fg_drake.trials import pick
 from fg_drake.trials.pick import TrialSetup, build_sim, draw_scene, run_pick_trial
 
 
@@ -60,3 +61,17 @@ def test_pick_trial_is_deterministic_and_recorded(setup):
     assert _stable(first) == _stable(second)
     assert set(first.stages) <= {"perception", "planning", "action"}
     assert first.stages["perception"].passed and first.details["candidates"] > 0
+
+
+def test_a_diverged_simulation_is_a_recorded_failure_not_an_abort(setup, monkeypatch):
+    def perceive_into_nan(sim, *args):
+        plant_context = sim.station.plant.GetMyMutableContextFromRoot(sim.context)
+        state = plant_context.get_mutable_discrete_state_vector()  # the plant's setters refuse NaN themselves
+        state.SetAtIndex(state.size() - 1, np.nan)
+        sim.advance(0.01)  # Drake's own check would end the process here
+
+    monkeypatch.setattr(pick, "perceive", perceive_into_nan)
+    record = run_pick_trial(setup, 0)
+    assert list(record.stages) == ["perception"]
+    assert not record.stages["perception"].passed
+    assert "diverged" in record.stages["perception"].reason

@@ -43,7 +43,7 @@ from fg_drake.trials.pick import (
     perceive,
     plan_grasp,
 )
-from fg_drake.trials.records import TrialRecord
+from fg_drake.trials.records import TrialRecord, divergence_recorded
 
 SETTLE_AFTER = 0.5  # s simulated after the primitive before the check decides (beans come to rest)
 # IK tolerances of a precise segment (Segment.precise): within the planning ones (3 mm, 2 deg) the local solver
@@ -216,55 +216,57 @@ def run_manipulation_trial(setup: TrialSetup, index: int, meshcat: Meshcat | Non
     record.object_class = scene.tool.class_name
     record.object_instance = scene.tool_object.instance_id
     sim = build_sim(setup, scene.scene_objects(), scene.poses(), meshcat)
-    sim.advance(scenario.trials.settle_seconds)
+    with divergence_recorded(record, ("perception", "planning", "action", "manipulation")):
+        sim.advance(scenario.trials.settle_seconds)
 
-    t0 = time.perf_counter()
-    task_setup = setup if config.sampler is None else dc.replace(setup, sampler=AntipodalSampler(config.sampler))
-    _, candidates, reason = perceive_tool(sim, task_setup, rng, scene.X_WO.translation())
-    record.details["candidates"] = len(candidates)
-    if not record.record("perception", bool(candidates), reason, time.perf_counter() - t0):
-        return finish_record(record, sim, wall_start)
+        t0 = time.perf_counter()
+        task_setup = setup if config.sampler is None else dc.replace(setup, sampler=AntipodalSampler(config.sampler))
+        _, candidates, reason = perceive_tool(sim, task_setup, rng, scene.X_WO.translation())
+        record.details["candidates"] = len(candidates)
+        if not record.record("perception", bool(candidates), reason, time.perf_counter() - t0):
+            return finish_record(record, sim, wall_start)
 
-    t0 = time.perf_counter()
-    X_WO = sim.body_pose("tool")
-    X_WR = sim.body_pose("receptacle") if scene.receptacle else None
-    model = trial_planning_model(setup, scene)
-    remaining, plan, reasons = list(candidates), None, []
-    while remaining and len(reasons) < scenario.planning.max_grasp_attempts:
-        k = choose_grasp(remaining, scene.tool_object, X_WO, config.task, scenario.workspace.table_z)
-        if k is None:
-            reasons.append(f"no task-compatible grasp for {spec.verb} among the candidates")
-            break
-        plan, reason = plan_grasp(setup, remaining.pop(k))
-        if plan is not None:
-            # The primitive must be plannable from this grasp too (the tool as the lift will leave it).
-            X_WO_lifted = RigidTransform([0.0, 0.0, scenario.planning.lift_height]) @ X_WO
-            X_OG = X_WO_lifted.inverse() @ setup.planning.X_WG(plan.lift[-1])
-            _, reason = plan_manipulation(setup, model, scene, X_WO_lifted, X_OG, X_WR, plan.lift[-1],
-                                          plan.candidate.width)
-            if not reason:
+        t0 = time.perf_counter()
+        X_WO = sim.body_pose("tool")
+        X_WR = sim.body_pose("receptacle") if scene.receptacle else None
+        model = trial_planning_model(setup, scene)
+        remaining, plan, reasons = list(candidates), None, []
+        while remaining and len(reasons) < scenario.planning.max_grasp_attempts:
+            k = choose_grasp(remaining, scene.tool_object, X_WO, config.task, scenario.workspace.table_z)
+            if k is None:
+                reasons.append(f"no task-compatible grasp for {spec.verb} among the candidates")
                 break
-            plan = None
-        reasons.append(reason)
-    record.details["planning_attempts"] = len(reasons) + int(plan is not None)
-    if not record.record("planning", plan is not None, "; ".join(dict.fromkeys(reasons)), time.perf_counter() - t0):
-        return finish_record(record, sim, wall_start)
-    record.chosen_grasp = {
-        "X_WG": np.round(plan.candidate.X_WG, 5).tolist(),
-        "width": round(float(plan.candidate.width), 5),
-        "score": round(float(plan.candidate.score), 4),
-    }
+            plan, reason = plan_grasp(setup, remaining.pop(k))
+            if plan is not None:
+                # The primitive must be plannable from this grasp too (the tool as the lift will leave it).
+                X_WO_lifted = RigidTransform([0.0, 0.0, scenario.planning.lift_height]) @ X_WO
+                X_OG = X_WO_lifted.inverse() @ setup.planning.X_WG(plan.lift[-1])
+                _, reason = plan_manipulation(setup, model, scene, X_WO_lifted, X_OG, X_WR, plan.lift[-1],
+                                              plan.candidate.width)
+                if not reason:
+                    break
+                plan = None
+            reasons.append(reason)
+        record.details["planning_attempts"] = len(reasons) + int(plan is not None)
+        if not record.record("planning", plan is not None, "; ".join(dict.fromkeys(reasons)), time.perf_counter() - t0):
+            return finish_record(record, sim, wall_start)
+        record.chosen_grasp = {
+            "X_WG": np.round(plan.candidate.X_WG, 5).tolist(),
+            "width": round(float(plan.candidate.width), 5),
+            "score": round(float(plan.candidate.score), 4),
+        }
 
-    t0 = time.perf_counter()
-    ok, reason, details = execute(sim, setup, plan, "tool")
-    record.details.update({k: round(float(v), 5) for k, v in details.items()})
-    if not record.record("action", ok, reason, time.perf_counter() - t0):
-        return finish_record(record, sim, wall_start)
+        t0 = time.perf_counter()
+        ok, reason, details = execute(sim, setup, plan, "tool")
+        record.details.update({k: round(float(v), 5) for k, v in details.items()})
+        if not record.record("action", ok, reason, time.perf_counter() - t0):
+            return finish_record(record, sim, wall_start)
 
-    t0 = time.perf_counter()
-    ok, reason, details = manipulate(sim, setup, scene, model, plan.candidate.width)
-    record.details.update(details)
-    record.record("manipulation", ok, reason, time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        ok, reason, details = manipulate(sim, setup, scene, model, plan.candidate.width)
+        record.details.update(details)
+        record.record("manipulation", ok, reason, time.perf_counter() - t0)
+    return finish_record(record, sim, wall_start)
     return finish_record(record, sim, wall_start)
 
 

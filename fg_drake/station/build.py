@@ -20,7 +20,7 @@ from pydrake.systems.primitives import ConstantVectorSource
 from pydrake.systems.sensors import CameraConfig
 from pydrake.visualization import ApplyVisualizationConfig
 
-from fg_drake.errors import ScenarioError
+from fg_drake.errors import PhysicsDiverged, ScenarioError
 from fg_drake.objects.sdf_export import PART_LABEL_BASE, assign_part_labels
 from fg_drake.scenario import ARM_JOINTS, Scenario
 from fg_drake.station.cameras import add_camera
@@ -65,7 +65,10 @@ class GravityCompensation(LeafSystem):
         self.DeclareVectorOutputPort("arm_torque", plant.num_actuated_dofs(arm), self._calc)
 
     def _calc(self, context, output) -> None:
-        self._plant.SetPositionsAndVelocities(self._plant_context, self.get_input_port().Eval(context))
+        state = self.get_input_port().Eval(context)
+        if not np.all(np.isfinite(state)):  # Drake would abort the process on it; a trial can record this
+            raise PhysicsDiverged(f"the physics simulation diverged at t = {context.get_time():.3f} s")
+        self._plant.SetPositionsAndVelocities(self._plant_context, state)
         tau_g = self._plant.CalcGravityGeneralizedForces(self._plant_context)
         output.SetFromVector(-self._plant.GetVelocitiesFromArray(self._arm, tau_g))
 

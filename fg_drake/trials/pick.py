@@ -36,7 +36,7 @@ from fg_drake.station.build import Station, build_station
 from fg_drake.station.cameras import camera_pose, image_array, intrinsics
 from fg_drake.station.scene_objects import SceneObject, draw_poses, scene_object
 from fg_drake.systems.command_source import CommandSource, GripperStep
-from fg_drake.trials.records import TrialRecord
+from fg_drake.trials.records import TrialRecord, divergence_recorded
 from fg_drake.viz.trial_view import show_chosen, show_perception
 
 TRANSFER_SPEED_SCALE = 1.0  # fraction of the velocity scale for free-space moves
@@ -318,41 +318,43 @@ def run_pick_trial(setup: TrialSetup, index: int, meshcat: Meshcat | None = None
     target_name = target_obj.name
     record.object_class = target_obj.class_name
     record.object_instance = target_name
-    sim.advance(scenario.trials.settle_seconds)
+    with divergence_recorded(record, ("perception", "planning", "action")):
+        sim.advance(scenario.trials.settle_seconds)
 
-    t0 = time.perf_counter()
-    perception = perceive(sim, setup, rng)
-    candidates = perception.candidates
-    record.details["candidates"] = len(candidates)
-    if meshcat is not None:
-        best = f"  best {candidates[0].score:.2f}" if candidates else ""
-        show_perception(meshcat, perception.target, candidates, f"{target_obj.class_name}{best}")
-    if not record.record("perception", bool(candidates), perception.reason, time.perf_counter() - t0):
-        return finish_record(record, sim, wall_start)
+        t0 = time.perf_counter()
+        perception = perceive(sim, setup, rng)
+        candidates = perception.candidates
+        record.details["candidates"] = len(candidates)
+        if meshcat is not None:
+            best = f"  best {candidates[0].score:.2f}" if candidates else ""
+            show_perception(meshcat, perception.target, candidates, f"{target_obj.class_name}{best}")
+        if not record.record("perception", bool(candidates), perception.reason, time.perf_counter() - t0):
+            return finish_record(record, sim, wall_start)
 
-    t0 = time.perf_counter()
-    planning = planning_with_obstacles(setup, perception.segments, perception.camera_position)
-    plan, reasons = None, []
-    for candidate in candidates[: scenario.planning.max_grasp_attempts]:
-        plan, reason = plan_grasp(setup, candidate, planning)
-        if plan is not None:
-            break
-        reasons.append(reason)
-    record.details["planning_attempts"] = len(reasons) + int(plan is not None)
-    if not record.record("planning", plan is not None, "; ".join(dict.fromkeys(reasons)), time.perf_counter() - t0):
-        return finish_record(record, sim, wall_start)
-    if meshcat is not None:
-        show_chosen(meshcat, plan.candidate)
-    record.chosen_grasp = {
-        "X_WG": np.round(plan.candidate.X_WG, 5).tolist(),
-        "width": round(float(plan.candidate.width), 5),
-        "score": round(float(plan.candidate.score), 4),
-    }
+        t0 = time.perf_counter()
+        planning = planning_with_obstacles(setup, perception.segments, perception.camera_position)
+        plan, reasons = None, []
+        for candidate in candidates[: scenario.planning.max_grasp_attempts]:
+            plan, reason = plan_grasp(setup, candidate, planning)
+            if plan is not None:
+                break
+            reasons.append(reason)
+        record.details["planning_attempts"] = len(reasons) + int(plan is not None)
+        if not record.record("planning", plan is not None, "; ".join(dict.fromkeys(reasons)), time.perf_counter() - t0):
+            return finish_record(record, sim, wall_start)
+        if meshcat is not None:
+            show_chosen(meshcat, plan.candidate)
+        record.chosen_grasp = {
+            "X_WG": np.round(plan.candidate.X_WG, 5).tolist(),
+            "width": round(float(plan.candidate.width), 5),
+            "score": round(float(plan.candidate.score), 4),
+        }
 
-    t0 = time.perf_counter()
-    ok, reason, details = execute(sim, setup, plan, target_name)
-    record.details.update({k: round(float(v), 5) for k, v in details.items()})
-    record.record("action", ok, reason, time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        ok, reason, details = execute(sim, setup, plan, target_name)
+        record.details.update({k: round(float(v), 5) for k, v in details.items()})
+        record.record("action", ok, reason, time.perf_counter() - t0)
+    return finish_record(record, sim, wall_start)
     return finish_record(record, sim, wall_start)
 
 

@@ -5,12 +5,14 @@ A record says, stage by stage, whether the trial passed and why not; later stage
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses as dc
 import json
 import re
+from collections.abc import Iterator
 from pathlib import Path
 
-from fg_drake.errors import FgDrakeError
+from fg_drake.errors import FgDrakeError, PhysicsDiverged
 
 REJECTED = "rejected"  # the perception outcome of a trial whose every grasp scored below the threshold
 STAGES = ("grounding", "perception", "planning", "action", "manipulation")
@@ -71,6 +73,17 @@ class TrialRecord:
         data.pop("success", None)
         data["stages"] = {k: StageOutcome(**v) for k, v in data.get("stages", {}).items()}
         return cls(**data)
+
+
+@contextlib.contextmanager
+def divergence_recorded(record: TrialRecord, stages: tuple[str, ...]) -> Iterator[None]:
+    """Inside: a diverged simulation fails the first of ``stages`` not yet recorded, and the trial ends there
+    (its process, and the run, go on)."""
+    try:
+        yield
+    except PhysicsDiverged as error:
+        stage = next((s for s in stages if s not in record.stages), stages[-1])
+        record.record(stage, False, str(error))
 
 
 _NUMBER = re.compile(r"-?\d+(?:\.\d+)?")

@@ -60,7 +60,7 @@ from fg_drake.trials.pick import (
     finish_record,
     hold_outcome,
 )
-from fg_drake.trials.records import REJECTED, TrialRecord
+from fg_drake.trials.records import REJECTED, TrialRecord, divergence_recorded
 from fg_drake.trials.tog_config import TogConfig, checkpoint_path
 from fg_drake.vocabulary import TASKS, slug
 
@@ -434,9 +434,10 @@ def run_tog_trial(setup: TrialSetup, index: int, meshcat: Meshcat | None = None,
                     _make_commands(setup, objects, draw, resources, int(rng.integers(1 << 31))))
     referee = _Referee(sim, setup, sim.commands, draw, objects, _scene_truth(sim.station, objects), record)
     sim.simulator.set_monitor(referee)
-    status = sim.simulator.AdvanceTo(scenario.trials.settle_seconds + MAX_TRIAL_SECONDS)
-    if status.reason() != SimulatorStatus.ReturnReason.kReachedTerminationCondition:
-        referee.unfinished()
+    with divergence_recorded(record, ("grounding", "perception", "planning", "action")):
+        status = sim.simulator.AdvanceTo(scenario.trials.settle_seconds + MAX_TRIAL_SECONDS)
+        if status.reason() != SimulatorStatus.ReturnReason.kReachedTerminationCondition:
+            referee.unfinished()
     return _done(record, sim, wall_start, setup, referee.view)
 
 
