@@ -23,9 +23,10 @@ from pydrake.systems.framework import DiagramBuilder
 
 from fg_drake.errors import FgDrakeError
 from fg_drake.manipulation.config import TASKS, ManipulationConfig, check_config, load_manipulation
-from fg_drake.manipulation.primitives import ToolMotion, plan_primitive
+from fg_drake.manipulation.primitives import STIR_FLOOR_GAP, ToolMotion, plan_primitive
 from fg_drake.manipulation.rotations import rotation_taking
 from fg_drake.manipulation.scenes import build_task_scene, hold_joint_friction, nail_block_sdf
+from fg_drake.manipulation.scoop import hull_vertices
 from fg_drake.manipulation.scripted import run_scripted
 from fg_drake.paths import scenarios_dir
 
@@ -206,6 +207,29 @@ def test_spoon_tasks_turn_the_spoon_for_reach(task, tmp_path: Path):
     assert lean < -0.99
     assert X_WG.rotation().matrix()[:2, 2] @ outward > 0.5
 
+
+
+@pytest.mark.parametrize("instance", [0, 6])
+def test_the_stir_keeps_the_head_off_the_pot_floor(instance, tmp_path: Path):
+    """A head dragged along the floor turns the spoon in the grip, and the stir about the pot's axis is lost; the
+    head's lowest point stays STIR_FLOOR_GAP above the floor, inside the wall and with its centre well below the rim,
+    for a spoon of any head size."""
+    config = ManipulationConfig(task="ingredients_mixing", tool="wooden spoon", tool_instance=instance,
+                                receptacle="pot")
+    scene = build_task_scene(config, np.random.default_rng(0), tmp_path)
+    X_OG = _top_grasp(scene, ("handle",))
+    segments = plan_primitive(scene, RigidTransform([0, 0, 0.1]) @ scene.X_WO, X_OG, scene.X_WR, 100.0)
+    stir = next(s for s in segments if s.name == "stir").X_WG
+    head_O = np.concatenate([hull_vertices(scene.tool_object.parts[p])
+                             for p in TASKS["ingredients_mixing"].tools["wooden spoon"].work])
+    c = scene.container
+    for X_WG in stir:
+        X_RO = scene.X_WR.inverse() @ X_WG @ X_OG.inverse()
+        p_R = (X_RO.rotation().matrix() @ head_O.T).T + X_RO.translation()
+        assert p_R[:, 2].min() == pytest.approx(c.floor + STIR_FLOOR_GAP, abs=1e-6)
+        assert np.hypot(p_R[:, 0], p_R[:, 1]).max() < c.inner_radius
+        center_R = X_RO.multiply(np.mean(head_O, axis=0))
+        assert center_R[2] < c.floor + c.depth - 0.02  # the stir check follows the head's centre
 
 # --- scripted good and bad executions -------------------------------------------------------------------------
 

@@ -31,6 +31,9 @@ APPROACH_CLEARANCE = 0.08  # m above the effect point before descending
 PRESS_DEPTH = 0.008  # m the working part is pushed into a surface it scrubs (the arm and the grip give way some)
 ROBOT_BASE_W = np.zeros(3)  # the Gen3's base is welded at W's origin (fg_drake.scenario's default directives)
 MUG_STROKE_BELOW_RIM = 0.03  # m: the brush scrubs the mug's outer wall this far below the rim
+# m: the stirring head's lowest point above the pot's floor. Pressed on the floor (its centre 2.5 cm up), the
+# dragged head turned a wooden spoon 30 deg in the grip and the stir fell to a tenth of a turn about the axis.
+STIR_FLOOR_GAP = 0.008
 SCOOP_LOW = 0.003  # m: the spoon bowl's lowest point above the pot's floor while it pushes the beans
 SCOOP_SLIDE = 0.07  # m: the push starts with the bowl's tip this far short of the wall ahead, and ends at it
 SCOOP_LIFT = 0.05  # m: the bowl's lowest point ends this far above the rim (10 cm: no IK at the top for a grasp)
@@ -178,7 +181,9 @@ def plan_primitive(scene: TaskScene, X_WO: RigidTransform, X_OG: RigidTransform,
         else:
             down = rotation_taking(u, -_Z * np.cos(0.3) + _horizontal(u) * np.sin(0.3)) @ R_WO
             ring = 0.45 * c.inner_radius
-            center = floor + [0, 0, 0.025]
+            head = np.concatenate([hull_vertices(scene.tool_object.parts[p]) for p in use.work])
+            low = float(np.min((down.matrix() @ (head - work_O).T)[2]))  # the head's lowest point below work_O
+            center = floor + [0, 0, STIR_FLOOR_GAP - low]
             motion.move_to("above pot", _posed(down, work_O, center + [ring, 0, rim + APPROACH_CLEARANCE]))
             motion.line("dip", _posed(down, work_O, center + [ring, 0, 0]).translation(), speed=0.3)
             angles = np.linspace(0, 2.3 * np.pi, 24)[1:]
