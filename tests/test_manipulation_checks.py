@@ -23,9 +23,20 @@ from pydrake.systems.framework import DiagramBuilder
 
 from fg_drake.errors import FgDrakeError
 from fg_drake.manipulation.config import TASKS, ManipulationConfig, check_config, load_manipulation
-from fg_drake.manipulation.primitives import STIR_FLOOR_GAP, ToolMotion, plan_primitive
+from fg_drake.manipulation.primitives import (
+    PRESS_DEPTH,
+    STIR_FLOOR_GAP,
+    ToolMotion,
+    plan_primitive,
+    primitive_variants,
+)
 from fg_drake.manipulation.rotations import rotation_taking
-from fg_drake.manipulation.scenes import build_task_scene, hold_joint_friction, nail_block_sdf
+from fg_drake.manipulation.scenes import (
+    PLATE_THICKNESS,
+    build_task_scene,
+    hold_joint_friction,
+    nail_block_sdf,
+)
 from fg_drake.manipulation.scoop import hull_vertices
 from fg_drake.manipulation.scripted import run_scripted
 from fg_drake.paths import scenarios_dir
@@ -169,17 +180,17 @@ def _top_grasp(scene, parts: tuple[str, ...]) -> RigidTransform:
                           np.mean([scene.tool_object.parts[p].centroid for p in parts], axis=0))
 
 
-def test_mug_cleaning_scrubs_level_arcs_on_the_wall(tmp_path: Path):
+@pytest.mark.parametrize("variant", range(primitive_variants("mug_cleaning")))
+def test_mug_cleaning_scrubs_level_arcs_on_the_wall(variant, tmp_path: Path):
     """The working face stays pressed on the outer wall at one height while the strokes sweep 3 rad about the
-    mug's axis, the hand level."""
+    mug's axis within 0.6 rad of wall (centred, or to either side: what the arm reaches), the hand level."""
     config = ManipulationConfig(task="mug_cleaning", tool="scrub brush", tool_instance=0, receptacle="mug")
     scene = build_task_scene(config, np.random.default_rng(0), tmp_path)
     X_OG = _top_grasp(scene, ("block",))
     X_WO = RigidTransform([0, 0, 0.1]) @ scene.X_WO
-    segments = plan_primitive(scene, X_WO, X_OG, scene.X_WR, 100.0)
+    segments = plan_primitive(scene, X_WO, X_OG, scene.X_WR, 100.0, variant)
     strokes = [X for s in segments if s.name.startswith("stroke") for X in s.X_WG]
-    n_O = scene.tool_object.parts["bristles"].centroid - scene.tool_object.parts["block"].centroid
-    n_O /= np.linalg.norm(n_O)
+    n_O = np.array([0.0, 0.0, -1.0])  # the catalog brushes' bristle face normal
     vertices = scene.tool_object.parts["bristles"].vertices
     face_O = scene.tool_object.parts["bristles"].centroid + n_O * np.max((vertices - vertices.mean(0)) @ n_O)
     c = scene.container
@@ -188,6 +199,7 @@ def test_mug_cleaning_scrubs_level_arcs_on_the_wall(tmp_path: Path):
     np.testing.assert_allclose(p_R[:, 2], c.floor + c.depth - 0.03, atol=1e-6)
     angles = np.unwrap(np.arctan2(p_R[:, 1], p_R[:, 0]))
     assert np.sum(np.abs(np.diff(angles))) > 2.5
+    assert np.ptp(angles) < 0.6 + 1e-6
     assert all(abs(X.rotation().matrix()[2, 2]) < 0.05 for X in strokes)
 
 
@@ -231,6 +243,24 @@ def test_the_stir_keeps_the_head_off_the_pot_floor(instance, tmp_path: Path):
         center_R = X_RO.multiply(np.mean(head_O, axis=0))
         assert center_R[2] < c.floor + c.depth - 0.02  # the stir check follows the head's centre
 
+
+@pytest.mark.parametrize("instance", [0, 6])
+def test_the_scrub_strokes_lay_the_bristle_face_flat_on_the_plate(instance, tmp_path: Path):
+    """These brushes' block -> bristles directions tilt 7 and 9 deg from the bristles' face. Turned down along it,
+    the face met the plate with one end, and the lever turned the brush in the grip, off the plate (sweeps of
+    4-10 cm where 10 were asked). The strokes must hold the whole face PRESS_DEPTH into the plate's top."""
+    config = ManipulationConfig(task="dish_washing", tool="scrub brush", tool_instance=instance, receptacle="plate")
+    scene = build_task_scene(config, np.random.default_rng(0), tmp_path)
+    X_OG = _top_grasp(scene, ("block",))
+    segments = plan_primitive(scene, RigidTransform([0, 0, 0.1]) @ scene.X_WO, X_OG, scene.X_WR, 100.0)
+    bristles_O = hull_vertices(scene.tool_object.parts["bristles"])
+    face_O = bristles_O[bristles_O[:, 2] < bristles_O[:, 2].min() + 1e-4]  # the face: the bristles' bottom in O
+    assert len(face_O) >= 4
+    strokes = [X for s in segments if s.name.startswith("stroke") for X in s.X_WG]
+    for X_WG in strokes:
+        X_RO = scene.X_WR.inverse() @ X_WG @ X_OG.inverse()
+        heights = (X_RO.rotation().matrix() @ face_O.T).T[:, 2] + X_RO.translation()[2]
+        np.testing.assert_allclose(heights, PLATE_THICKNESS - PRESS_DEPTH, atol=2e-4)
 # --- scripted good and bad executions -------------------------------------------------------------------------
 
 def _scripted(task: str, bad: bool, tmp_path: Path):

@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses as dc
 
 import numpy as np
+import trimesh
 from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.math import RigidTransform, RotationMatrix
 
@@ -31,6 +32,9 @@ APPROACH_CLEARANCE = 0.08  # m above the effect point before descending
 PRESS_DEPTH = 0.008  # m the working part is pushed into a surface it scrubs (the arm and the grip give way some)
 ROBOT_BASE_W = np.zeros(3)  # the Gen3's base is welded at W's origin (fg_drake.scenario's default directives)
 MUG_STROKE_BELOW_RIM = 0.03  # m: the brush scrubs the mug's outer wall this far below the rim
+# rad: the arcs about the mug's axis (3 rad of wall in all), centred on the tool's side or to either side of it.
+# Arcs of +-0.5 rad had no IK on one side for 3 of 10 grasps (all_tasks trials 70, 79, 88).
+MUG_ARCS = ((0.3, -0.6, 0.6, -0.6, 0.6, -0.3), (0.6, -0.6, 0.6, -0.6, 0.6), (-0.6, 0.6, -0.6, 0.6, -0.6))
 # m: the stirring head's lowest point above the pot's floor. Pressed on the floor (its centre 2.5 cm up), the
 # dragged head turned a wooden spoon 30 deg in the grip and the stir fell to a tenth of a turn about the axis.
 STIR_FLOOR_GAP = 0.008
@@ -104,6 +108,16 @@ def _extreme(scene: TaskScene, parts: tuple[str, ...], direction_O: np.ndarray) 
     return center + direction_O * float(np.max((vertices - center) @ direction_O))
 
 
+def _face_normal(scene: TaskScene, parts: tuple[str, ...], toward_O: np.ndarray) -> np.ndarray:
+    """The normal of a flat working part's face (its thinnest oriented-bounding-box axis) on the side of
+    ``toward_O``. Not hold -> work: that tilts up to 9 deg from the face of a catalog scrub brush, which then
+    met the plate with one end, and the lever turned the brush 6 deg in the grip (measured)."""
+    box = trimesh.util.concatenate([scene.tool_object.parts[p] for p in parts]).bounding_box_oriented
+    axes = box.primitive.transform[:3, :3]
+    normal = axes[:, int(np.argmin(box.primitive.extents))]
+    return normal if normal @ toward_O > 0 else -normal
+
+
 def _horizontal(v: np.ndarray) -> np.ndarray:
     h = np.array([v[0], v[1], 0.0])
     return h / np.linalg.norm(h)
@@ -141,9 +155,15 @@ def _scoop(motion: ToolMotion, scene: TaskScene, R_WO: RotationMatrix, u_O: np.n
     motion.hold("show", 0.5)
 
 
+def primitive_variants(task: str) -> int:
+    """How many variants of the task's primitive ``plan_primitive`` can build (tried in order until one plans)."""
+    return len(MUG_ARCS) if task == "mug_cleaning" else 1
+
+
 def plan_primitive(scene: TaskScene, X_WO: RigidTransform, X_OG: RigidTransform, X_WR: RigidTransform | None,
-                   hold_force: float) -> list[Segment]:
-    """The task's segments, from the held tool's pose ``X_WO`` and the receptacle's pose ``X_WR``."""
+                   hold_force: float, variant: int = 0) -> list[Segment]:
+    """The task's segments, from the held tool's pose ``X_WO`` and the receptacle's pose ``X_WR``; ``variant``
+    (below ``primitive_variants(task)``) picks an alternative where the arm may not follow the first."""
     config = scene.config
     use = TASKS[config.task].tools[config.tool]
     motion = ToolMotion(X_OG, X_WO)
@@ -220,7 +240,7 @@ def plan_primitive(scene: TaskScene, X_WO: RigidTransform, X_OG: RigidTransform,
         motion.rotate_about("twist", axis_point, _Z, turn, steps=int(np.ceil(turn / np.deg2rad(20))), speed=0.5)
         motion.hold("release", 0.3)
     elif task in ("dish_washing", "mug_cleaning"):
-        n_O = (work_O - hold_O) / np.linalg.norm(work_O - hold_O)
+        n_O = _face_normal(scene, use.work, work_O - hold_O)
         face_O = _extreme(scene, use.work, n_O)
         if task == "dish_washing":
             R = rotation_taking(R_WO @ n_O, -_Z) @ R_WO
@@ -243,8 +263,9 @@ def plan_primitive(scene: TaskScene, X_WO: RigidTransform, X_OG: RigidTransform,
             motion.move_to("over mug side", _posed(R, face_O, wall - 0.04 * d + [0, 0, 0.10]))
             motion.line("beside mug", _posed(R, face_O, wall - 0.04 * d).translation(), steps=3, speed=0.4)
             motion.line("touch", _posed(R, face_O, wall).translation(), steps=2, speed=0.2)
-            for k, arc in enumerate((0.5, -1.0, 1.0, -0.5)):
-                motion.rotate_about(f"stroke {k + 1}", X_WR.translation(), _Z, arc, steps=5, speed=0.2)
+            for k, arc in enumerate(MUG_ARCS[variant]):
+                motion.rotate_about(f"stroke {k + 1}", X_WR.translation(), _Z, arc, steps=round(abs(arc) / 0.1),
+                                   speed=0.2)
             motion.line("back off", motion.X_WO.translation() - 0.05 * d, steps=1)
     elif task == "ketchup_squeezing":
         R = rotation_taking(R_WO @ (work_O - hold_O), -_Z) @ R_WO

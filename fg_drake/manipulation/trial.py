@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import dataclasses as dc
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -24,7 +25,7 @@ from fg_drake.grasping.ground_truth import TablePlane, label_grasp, labeler_for
 from fg_drake.grasping.sampler import AntipodalSampler
 from fg_drake.manipulation.checks import Probe, make_check, monitor_with
 from fg_drake.manipulation.config import OWN_TOOLS, TASKS
-from fg_drake.manipulation.primitives import Segment, plan_primitive
+from fg_drake.manipulation.primitives import Segment, plan_primitive, primitive_variants
 from fg_drake.manipulation.scenes import TaskScene, build_task_scene
 from fg_drake.objects.model import AnnotatedObject
 from fg_drake.perception.segmentation import Segment as CloudSegment
@@ -50,6 +51,7 @@ SETTLE_AFTER = 0.5  # s simulated after the primitive before the check decides (
 # stops at their edge, and 2 deg over the 15-20 cm from a spoon's grasp to its bowl held the bowl 12 mm above a
 # floor it was to skim at 3 mm (measured), over the beans.
 PRECISE = {"position_tolerance": 0.001, "orientation_tolerance": np.deg2rad(0.5)}
+RESTART_SEEDS, RESTART_SEED = 4, 0  # extra IK seeds for a free-space segment's end pose (restart_seeds)
 MAX_SEGMENT_DISTANCE = 0.10  # m: a segment centroid farther than this from the tool's placement is not the tool
 
 
@@ -132,11 +134,14 @@ def plan_segments(
     q, plans = q_start, []
     for segment in segments:
         if segment.free:
-            seeds = [q, np.asarray(setup.scenario.robot.home_q)]
-            q_goal, why = _clear_ik(model, segment.X_WG[-1], seeds, config.min_distance, tolerances)
-            if q_goal is None:
-                return None, f"{why} for '{segment.name}'"
-            path = plan_transfer(model, q, q_goal, config.min_distance)
+            seeds = [q, np.asarray(setup.scenario.robot.home_q), *restart_seeds(model)]
+            path = None
+            for q_goal, why in _clear_goals(model, segment.X_WG[-1], seeds, config.min_distance, tolerances):
+                if q_goal is None:
+                    return None, f"{why} for '{segment.name}'"
+                path = plan_transfer(model, q, q_goal, config.min_distance)
+                if path is not None:
+                    break
             if path is None:
                 return None, f"no collision-free path to '{segment.name}'"
             plans.append(path)
@@ -154,30 +159,43 @@ def plan_segments(
     return plans, ""
 
 
-def _clear_ik(model: PlanningModel, X_WG: RigidTransform, seeds: list[np.ndarray], min_distance: float,
-              tolerances: dict) -> tuple[np.ndarray | None, str]:
-    """A collision-free arm configuration for X_WG, and why not when there is none.
+def restart_seeds(model: PlanningModel, count: int = RESTART_SEEDS) -> np.ndarray:
+    """Arm configurations drawn once (fixed seed) within the joint limits, wrapped to one turn: the IK solver is
+    local, and a pose it misses from the current and the home configuration is often reached from elsewhere
+    (measured: a scrub brush turned 1 deg further failed 'above plate' from both)."""
+    plant = model.plant
+    low = np.maximum(plant.GetPositionLowerLimits()[model.arm_q_indices], -np.pi)
+    high = np.minimum(plant.GetPositionUpperLimits()[model.arm_q_indices], np.pi)
+    return np.random.default_rng(RESTART_SEED).uniform(low, high, size=(count, len(low)))
+
+
+def _clear_goals(model: PlanningModel, X_WG: RigidTransform, seeds: list[np.ndarray], min_distance: float,
+                 tolerances: dict) -> Iterator[tuple[np.ndarray | None, str]]:
+    """Collision-free arm configurations for X_WG, at most one per seed, in the seeds' order, as (q, ""); when
+    there is none, (None, why). The caller takes the first one it finds a path to: a goal in one IK branch may
+    have no collision-free path from the current configuration where one in another has.
 
     Cleared with the fingers open, as plan_transfer checks the path to it (the fingers closed on the tool lie
     inside that envelope; a goal cleared with them closed failed the path check).
-    The solver is local: each seed is tried in turn (the current configuration, then the home one), and a pose
+    The solver is local: each seed is tried in turn (the current configuration, the home one, restarts), and a pose
     far from the seed (the tool turned over) often needs the unconstrained solution as the seed of the
     clearance-constrained one, as the solver starts inside an obstacle otherwise.
     """
     kwargs = {"finger_gap": None, "allow_flip": False, **tolerances}
-    reachable = False
+    reachable = found = False
     for seed in seeds:
         q = solve_grasp_frame_ik(model, X_WG, seed, min_distance=min_distance, **kwargs)
+        if q is None:
+            q_free = solve_grasp_frame_ik(model, X_WG, seed, min_distance=None, **kwargs)
+            if q_free is None:
+                continue
+            reachable = True
+            q = solve_grasp_frame_ik(model, X_WG, q_free, min_distance=min_distance, **kwargs)
         if q is not None:
-            return q, ""
-        q_free = solve_grasp_frame_ik(model, X_WG, seed, min_distance=None, **kwargs)
-        if q_free is None:
-            continue
-        reachable = True
-        q = solve_grasp_frame_ik(model, X_WG, q_free, min_distance=min_distance, **kwargs)
-        if q is not None:
-            return q, ""
-    return None, "no collision-free IK solution" if reachable else "no IK solution"
+            found = True
+            yield q, ""
+    if not found:
+        yield None, "no collision-free IK solution" if reachable else "no IK solution"
 
 
 def run_segments(sim: Sim, setup: TrialSetup, segments: list[Segment], plans: list[list[np.ndarray]]) -> None:
@@ -274,13 +292,16 @@ def plan_manipulation(
     setup: TrialSetup, model: PlanningModel, scene: TaskScene, X_WO: RigidTransform, X_OG: RigidTransform,
     X_WR: RigidTransform | None, q_start: np.ndarray, finger_gap: float,
 ) -> tuple[tuple[list[Segment], list[list[np.ndarray]]] | None, str]:
-    """The task's primitive for the tool at X_WO held at X_OG, and its joint waypoints; (None, why) when the
-    arm cannot follow it."""
-    segments = plan_primitive(scene, X_WO, X_OG, X_WR, setup.scenario.robot.grip_force)
-    plans, reason = plan_segments(model, setup, segments, q_start, finger_gap)
-    if plans is None:
-        return None, f"primitive not plannable: {reason}"
-    return (segments, plans), ""
+    """The task's primitive for the tool at X_WO held at X_OG, and its joint waypoints: the first of its variants
+    the arm can follow; (None, why the first could not) when none."""
+    first_reason = ""
+    for variant in range(primitive_variants(scene.config.task)):
+        segments = plan_primitive(scene, X_WO, X_OG, X_WR, setup.scenario.robot.grip_force, variant)
+        plans, reason = plan_segments(model, setup, segments, q_start, finger_gap)
+        if plans is not None:
+            return (segments, plans), ""
+        first_reason = first_reason or reason
+    return None, f"primitive not plannable: {first_reason}"
 
 
 def manipulate(sim: Sim, setup: TrialSetup, scene: TaskScene, model: PlanningModel, grasp_width: float
