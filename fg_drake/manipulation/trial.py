@@ -132,9 +132,10 @@ def plan_segments(
         "orientation_tolerance": np.deg2rad(config.orientation_tolerance_deg),
     }
     q, plans = q_start, []
+    restarts = restart_seeds(model)
     for segment in segments:
         if segment.free:
-            seeds = [q, np.asarray(setup.scenario.robot.home_q), *restart_seeds(model)]
+            seeds = [q, np.asarray(setup.scenario.robot.home_q), *restarts]
             path = None
             for q_goal, why in _clear_goals(model, segment.X_WG[-1], seeds, config.min_distance, tolerances):
                 if q_goal is None:
@@ -268,11 +269,7 @@ def run_manipulation_trial(setup: TrialSetup, index: int, meshcat: Meshcat | Non
         record.details["planning_attempts"] = len(reasons) + int(plan is not None)
         if not record.record("planning", plan is not None, "; ".join(dict.fromkeys(reasons)), time.perf_counter() - t0):
             return finish_record(record, sim, wall_start)
-        record.chosen_grasp = {
-            "X_WG": np.round(plan.candidate.X_WG, 5).tolist(),
-            "width": round(float(plan.candidate.width), 5),
-            "score": round(float(plan.candidate.score), 4),
-        }
+        record.choose_grasp(plan.candidate.X_WG, plan.candidate.width, plan.candidate.score)
 
         t0 = time.perf_counter()
         ok, reason, details = execute(sim, setup, plan, "tool")

@@ -344,11 +344,7 @@ def run_pick_trial(setup: TrialSetup, index: int, meshcat: Meshcat | None = None
             return finish_record(record, sim, wall_start)
         if meshcat is not None:
             show_chosen(meshcat, plan.candidate)
-        record.chosen_grasp = {
-            "X_WG": np.round(plan.candidate.X_WG, 5).tolist(),
-            "width": round(float(plan.candidate.width), 5),
-            "score": round(float(plan.candidate.score), 4),
-        }
+        record.choose_grasp(plan.candidate.X_WG, plan.candidate.width, plan.candidate.score)
 
         t0 = time.perf_counter()
         ok, reason, details = execute(sim, setup, plan, target_name)

@@ -12,6 +12,8 @@ import re
 from collections.abc import Iterator
 from pathlib import Path
 
+import numpy as np
+
 from fg_drake.errors import FgDrakeError, PhysicsDiverged
 
 REJECTED = "rejected"  # the perception outcome of a trial whose every grasp scored below the threshold
@@ -61,6 +63,11 @@ class TrialRecord:
     def record(self, stage: str, passed: bool, reason: str = "", seconds: float = 0.0) -> bool:
         self.stages[stage] = StageOutcome(passed, reason, round(seconds, 4))
         return passed
+
+    def choose_grasp(self, X_WG: np.ndarray, width: float, score: float, **extra) -> None:
+        """Keep the executed grasp in the record (rounded: the records are read by people and diffed)."""
+        self.chosen_grasp = {"X_WG": np.round(X_WG, 5).tolist(), "width": round(float(width), 5),
+                             "score": round(float(score), 4), **extra}
 
     def to_json(self) -> str:
         data = dc.asdict(self)

@@ -356,9 +356,8 @@ class _Referee:
         if not record.record("planning", planned.passed, planned.reason, planned.seconds):
             return False
         candidate = s.plan.candidate
-        record.chosen_grasp = {"X_WG": np.round(candidate.X_WG, 5).tolist(), "width": round(candidate.width, 5),
-                               "score": round(float(s.views[-1].ranked.scores[s.chosen_rank]), 4),
-                               "rank": s.chosen_rank}
+        record.choose_grasp(candidate.X_WG, candidate.width, s.views[-1].ranked.scores[s.chosen_rank],
+                            rank=s.chosen_rank)
         return True
 
     def _acted(self, s: PlannerState, ok: bool, why: str, details: dict) -> bool:
