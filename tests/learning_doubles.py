@@ -61,6 +61,7 @@ def instruction(obj: str, task: str, rng: np.random.Generator) -> str:
 def tiny_config(name: str = "fast", **overrides) -> EvaluatorConfig:
     """A small evaluator for tests (a few thousand parameters' worth of compute per item)."""
     base = preset(name)
+    patch = {"grasp_patch": 8, "grasp_patch_mlp": (8, 16)} if base.grasp_patch else {}
     return replace(
         base,
         num_points=64,
@@ -79,7 +80,7 @@ def tiny_config(name: str = "fast", **overrides) -> EvaluatorConfig:
         image_grid=2,
         text_dim=TEXT_DIM,
         text_lengths={"instruction": 8, "object": 12, "task": 12, "geometric": 12},
-        **overrides,
+        **{**patch, **overrides},
     )
 
 

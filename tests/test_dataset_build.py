@@ -3,6 +3,7 @@ annotation table, a rerun skips finished instances, a corrupt shard is reported 
 an unreachable Ray head are refused."""
 
 import time
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -13,7 +14,9 @@ from fg_drake.grasping import gripper
 from fg_drake.grasping.ground_truth import labeler_for
 from fg_drake.learning.dataset_build import (
     BuildConfig,
+    Job,
     build_dataset,
+    build_instance,
     catalog_jobs,
 )
 from fg_drake.learning.dataset_format import read_index, read_shard
@@ -113,6 +116,17 @@ def test_cli_resumes_and_refuses_other_settings(built, capsys):
     assert "0 built, 4 already valid" in capsys.readouterr().out
     assert main([*common, "--views", "6"]) == 2
     assert "views" in capsys.readouterr().err
+
+
+def test_grasps_topped_up_without_the_table_are_labelled_without_it():
+    """Asking for more grasps than the table pass gives tops up from a pass with no table in reach; those
+    grasps are labelled with no table plane (a regression: the builder crashed on them)."""
+    config = replace(CONFIG, grasps=400)
+    shard = build_instance(Job("mug", 0), config)
+    p_OC = np.einsum("gij,kj->gki", shard.X_OG[:, :3, :3], gripper.control_points()) + shard.X_OG[:, None, :3, 3]
+    below_table = p_OC[..., 2].min(axis=1) < 0.0  # the table is z_O = 0: topped-up hands reach under it
+    assert 25 < len(shard.X_OG) <= 400 and below_table.any()
+    assert set(np.unique(shard.labels)) <= {0, 1}
 
 
 def test_bad_input_is_refused(tmp_path):

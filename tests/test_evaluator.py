@@ -12,6 +12,7 @@ from fg_drake.learning.baselines import LEARNED, KnownConcepts, build_model
 from fg_drake.learning.evaluator import (
     ABLATIONS,
     PRESETS,
+    GraspPatch,
     config_from_dict,
     config_to_dict,
     count_parameters,
@@ -144,6 +145,43 @@ def test_presets_and_config_round_trip():
         preset("fast", ("no_such_ablation",))
     with pytest.raises(FgDrakeError):
         preset("fast", fusion="sum")
+
+
+def test_grasp_patch_encodes_the_points_between_the_pads_in_the_grasp_frame():
+    """The patch depends on the k points nearest the pads' centre, not on the rest of the cloud, and not on
+    where cloud and grasp sit together (it is expressed in G)."""
+    torch.manual_seed(0)
+    patch = GraspPatch(4, (8, 64)).eval()
+    points = torch.tensor([[[0.001, 0.001, -0.001], [0.005, 0, 0], [0, 0.005, 0], [0, 0, 0.005], [0.3, 0.3, 0.3], [0.01, 0.01, 0]]],
+                          requires_grad=True)
+    X_OG = torch.eye(4).expand(1, 1, 4, 4)
+    patch(points, X_OG).sum().backward()
+    moved = points.grad.abs().sum(dim=-1)[0]
+    assert (moved[:4] > 0).all() and (moved[4:] == 0).all()
+    R = torch.linalg.qr(torch.randn(3, 3))[0]
+    R = R * torch.sign(torch.linalg.det(R))
+    t = torch.tensor([0.4, -0.2, 0.1])
+    X_moved = torch.eye(4)
+    X_moved[:3, :3], X_moved[:3, 3] = R, t
+    with torch.no_grad():
+        torch.testing.assert_close(patch(points @ R.T + t, X_moved.expand(1, 1, 4, 4)), patch(points, X_OG),
+                                   rtol=1e-4, atol=1e-5)
+    with pytest.raises(FgDrakeError, match="grasp_patch"):
+        preset("faithful", grasp_patch=16)
+
+
+def test_a_stability_prior_model_reads_the_sampler_score():
+    torch.manual_seed(0)
+    config = tiny_config("fast", stability_prior=True)
+    model = foundationgrasp(config).eval()
+    objects, X_OG = random_inputs(config, 2), random_grasps(2, 4)
+    with torch.no_grad():
+        encoding = model.encode_object(objects)
+        low = model.score_grasps(encoding, X_OG, torch.zeros(2, 4))
+        high = model.score_grasps(encoding, X_OG, torch.ones(2, 4))
+    assert not torch.allclose(low, high)
+    with pytest.raises(FgDrakeError, match="sampler_scores"):
+        model.score_grasps(encoding, X_OG)
 
 
 def test_pointnet_primitives():

@@ -50,10 +50,12 @@ def tiny_resources(folder: Path):
 class HeightScorer:
     """Scores grasps by the height of G in O (higher is better), squashed into [0, 1]; counts its calls."""
 
+    reads_stability = False
+
     def __init__(self, offset: float = 0.0) -> None:
         self.calls, self.offset = 0, offset
 
-    def score(self, points_O, rgb, X_OG, class_name, task, instruction):
+    def score(self, points_O, rgb, X_OG, class_name, task, instruction, sampler_scores=None):
         self.calls += 1
         side = TogConfig().crop_pixels
         assert rgb.shape == (side, side, 3) and points_O.shape[1] == 3

@@ -55,7 +55,7 @@ def test_dataset_round_trip(dataset):
 def test_a_few_steps_reduce_the_loss(dataset, features, tmp_path):
     config = replace(TRAIN, epochs=1, max_samples_per_epoch=None, augment=AugmentConfig(rotate=False))
     run = trainer(dataset, features, tmp_path, train=config)
-    objects, X_OG, labels = run.collator([run.train_set[i] for i in range(24)])
+    objects, X_OG, labels, _ = run.collator([run.train_set[i] for i in range(24)])
     loss_fn = torch.nn.BCEWithLogitsLoss()
     run.model.train()
     torch.manual_seed(0)
@@ -73,13 +73,14 @@ def test_pair_items_train_every_labelled_grasp_and_balance_the_loss(dataset, fea
     config = replace(TRAIN, epochs=1, max_samples_per_epoch=None, item="pair", augment=AugmentConfig(rotate=False))
     run = trainer(dataset, features, tmp_path, train=config)
     items = [run.train_set[i] for i in range(6)]
-    objects, X_OG, labels, mask = run.train_collator(items)
+    objects, X_OG, labels, scores, mask = run.train_collator(items)
     assert mask.sum() == sum(len(item["labels"]) for item in items) and X_OG.shape[:2] == mask.shape
+    assert torch.equal(scores[mask], torch.from_numpy(np.concatenate([i["sampler_scores"] for i in items])).float())
     run.model.train()
     torch.manual_seed(0)
     losses = []
     for _ in range(60):
-        loss, labelled = run._loss(objects, X_OG, labels, mask)
+        loss, labelled = run._loss(objects, X_OG, labels, scores, mask)
         losses.append(float(loss.detach()))
         run.optimizer.zero_grad()
         loss.backward()

@@ -79,6 +79,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     train.add_argument("--epochs", type=int, default=None, help="epochs (default 50)")
     train.add_argument("--max-samples", type=int, default=None, help="samples per epoch at most (budget)")
     train.add_argument("--points", type=int, default=None, help="object points per item (default: preset's)")
+    train.add_argument("--grasp-patch", type=int, default=None,
+                       help="object points nearest the pads encoded per grasp (default: preset's; 0 = off; "
+                            "the run label gets it)")
+    train.add_argument("--stability-prior", action="store_true",
+                       help="the head also reads the sampler's stability score (the run label gets it)")
     train.add_argument("--batch-size", type=int, default=None)
     train.add_argument("--lr", type=float, default=None, help="Adam learning rate (default 1e-4, the paper's)")
     train.add_argument("--item", choices=("grasp", "pair"), default="grasp",
@@ -128,7 +133,14 @@ def _train(args: argparse.Namespace) -> int:
     from fg_drake.learning.evaluate import run_dir
     from fg_drake.learning.train import TrainConfig, Trainer
 
-    overrides = {} if args.points is None else {"num_points": args.points}
+    overrides: dict[str, object] = {} if args.points is None else {"num_points": args.points}
+    variants = list(args.ablation)
+    if args.grasp_patch is not None:
+        overrides["grasp_patch"] = args.grasp_patch
+        variants.append(f"patch{args.grasp_patch}")
+    if args.stability_prior:
+        overrides["stability_prior"] = True
+        variants.append("stability")
     config = preset(args.config, tuple(args.ablation), **overrides)
     train_config = TrainConfig(seed=args.seed, num_workers=args.workers, max_samples_per_epoch=args.max_samples,
                                item=args.item)
@@ -138,7 +150,7 @@ def _train(args: argparse.Namespace) -> int:
         train_config = replace(train_config, batch_size=args.batch_size)
     if args.lr is not None:
         train_config = replace(train_config, lr=args.lr)
-    label = "+".join([args.method, *([] if args.config == "fast" else [args.config]), *args.ablation])
+    label = "+".join([args.method, *([] if args.config == "fast" else [args.config]), *variants])
     features, knowledge, instruction = _text_setup(args, args.out / ".text_cache")
     trainer = Trainer(args.method, label, args.setting, args.fold, args.dataset,
                       run_dir(args.out, label, args.setting, args.fold), config, train_config, features,

@@ -189,7 +189,8 @@ def build_instance(job: Job, config: BuildConfig, tasks: tuple[str, ...] = TASKS
     labeler = labeler_for(obj)
     labels = np.zeros((len(chosen), len(tasks)), dtype=np.int8)
     for g, (candidate, table_z) in enumerate(chosen):
-        contact = labeler.contact(candidate.X_WG, candidate.width, TablePlane.level(table_z))
+        table_plane = None if table_z is None else TablePlane.level(table_z)  # topped-up grasps: no table
+        contact = labeler.contact(candidate.X_WG, candidate.width, table_plane)
         labels[g] = [labeler.label(contact, task).positive for task in tasks]
     table = default_table()
     compatible = np.array(

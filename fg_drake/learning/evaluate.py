@@ -63,8 +63,9 @@ def score_pairs(model: GraspScorer | None, samples: GraspSamples, collator: Coll
             end += 1
         chunk = items[start:end]
         X_OG = torch.from_numpy(np.stack([item["X_OG"] for item in chunk])).to(device)
+        stability = torch.from_numpy(np.stack([item["sampler_scores"] for item in chunk]).astype(np.float32))
         encoding = model.encode_object(collator.objects(chunk).to(device))
-        scores = torch.sigmoid(model.score_grasps(encoding, X_OG)).cpu()
+        scores = torch.sigmoid(model.score_grasps(encoding, X_OG, stability.to(device))).cpu()
         pairs += [_to_pair(item, s.numpy()) for item, s in zip(chunk, scores)]
         start = end
     model.train(was_training)

@@ -9,7 +9,14 @@ Two geometry paths implement that interface:
   image / geometric-text context are shared.
 - ``cached_object`` (the ``fast`` preset, for robot time): PointNet++ and the geometric branch run once on
   the object alone; each grasp then pools the cached point tokens expressed in its own grasp frame G
-  (a grasp-conditioned set abstraction), which costs a few small matrix products per candidate.
+  (a grasp-conditioned set abstraction), which costs a few small matrix products per candidate. With
+  ``grasp_patch`` > 0 (the ``fast`` preset) each grasp also encodes the raw object points nearest its pads,
+  in G: the SA2 tokens summarise 20-80 % of the object's radius each, too coarse to tell a 2 cm handle
+  from a 5 cm body, and that local shape decides both stability and, across classes, which part is held.
+
+``stability_prior``: SimTaskGrasp's labels need a stable grasp *and* the right part (TaskGrasp's humans
+labelled grasps that were mostly stable already), so the head may read the task-agnostic sampler's score of
+each candidate, which every method has at robot time, and learn the part on top of it.
 
 Semantic branch: instruction tokens are queries of two post-norm decoder layers that inject object then
 task description tokens, mean-pooled to ``sem_dim``. Geometric branch: point tokens attend to image tokens
@@ -30,7 +37,7 @@ from torch.nn import functional as F
 
 from fg_drake.errors import FgDrakeError
 from fg_drake.grasping.gripper import control_points
-from fg_drake.learning.pointnet2 import GlobalSetAbstraction, MsgSpec, PointNet2Msg
+from fg_drake.learning.pointnet2 import GlobalSetAbstraction, MsgSpec, PointNet2Msg, SharedMLP
 
 FUSIONS: tuple[str, ...] = ("cross_attention", "concat", "film")
 GRASP_CONDITIONING: tuple[str, ...] = ("in_cloud", "cached_object")
@@ -71,6 +78,9 @@ class EvaluatorConfig:
     object_knowledge: bool = True
     task_knowledge: bool = True
     fusion: str = "cross_attention"
+    grasp_patch: int = 0  # object points nearest the pads encoded per grasp in G (cached_object only; 0 = off)
+    grasp_patch_mlp: tuple[int, ...] = (32, 64, 128)
+    stability_prior: bool = False  # the head also reads the sampler's stability score of each grasp
 
     @property
     def geo_dim(self) -> int:
@@ -86,6 +96,9 @@ class EvaluatorConfig:
         for key, (value, allowed) in choices.items():
             if value not in allowed:
                 raise FgDrakeError(f"evaluator config '{self.name}': {key} must be one of {allowed}, got '{value}'")
+        if self.grasp_patch < 0 or (self.grasp_patch and self.grasp_conditioning != "cached_object"):
+            raise FgDrakeError(f"evaluator config '{self.name}': grasp_patch {self.grasp_patch} needs "
+                               f"grasp_conditioning 'cached_object' and must be >= 0")
         for key, dim in (("sem_dim", self.sem_dim), ("geo_dim", self.geo_dim)):
             if dim % self.heads:
                 raise FgDrakeError(f"evaluator config '{self.name}': {key} {dim} is not divisible by {self.heads} heads")
@@ -113,6 +126,7 @@ PRESETS: dict[str, EvaluatorConfig] = {
         geo_text_dim=64,
         image_channels=(16, 32, 64),
         text_lengths={"instruction": 21, "object": 128, "task": 96, "geometric": 96},
+        grasp_patch=64,
     ),
 }
 
@@ -151,8 +165,9 @@ def config_from_dict(data: dict[str, Any]) -> EvaluatorConfig:
 
     values = dict(data)
     values["sa1"], values["sa2"] = spec(values["sa1"]), spec(values["sa2"])
-    for key in ("sa3_mlp", "point_head", "head_dims", "image_channels"):
-        values[key] = tuple(values[key])
+    for key in ("sa3_mlp", "point_head", "head_dims", "image_channels", "grasp_patch_mlp"):
+        if key in values:  # configs written before a field existed take its default
+            values[key] = tuple(values[key])
     try:
         config = EvaluatorConfig(**values)
     except TypeError as error:
@@ -431,17 +446,38 @@ class InCloudGeometry(_Geometry):
         return self.head(self.pool(centres, tokens)).view(batch, grasps, -1)
 
 
+class GraspPatch(nn.Module):
+    """The ``k`` object points nearest the pads' centre (G's origin), in G scaled by GRIPPER_SCALE, through a
+    shared MLP and a max-pool: the local shape the fingers close on, [B, N, 3] x [B, G, 4, 4] -> [B, G, C]."""
+
+    def __init__(self, k: int, channels: tuple[int, ...]) -> None:
+        super().__init__()
+        self.k = k
+        self.mlp = SharedMLP([3, *channels])
+        self.out_dim = channels[-1]
+
+    def forward(self, points_O: torch.Tensor, X_OG: torch.Tensor) -> torch.Tensor:
+        p_GP = (points_O.unsqueeze(1) - X_OG[..., None, :3, 3]) @ X_OG[..., :3, :3] / GRIPPER_SCALE
+        nearest = p_GP.norm(dim=-1).topk(min(self.k, points_O.shape[1]), dim=-1, largest=False).indices
+        patch = torch.gather(p_GP, 2, nearest.unsqueeze(-1).expand(-1, -1, -1, 3))  # [B, G, k, 3]
+        return self.mlp(patch).max(dim=2).values
+
+
 class CachedObjectGeometry(_Geometry):
     """Fast design: object tokens computed once; each grasp pools them in its own frame G (scaled by
-    GRIPPER_SCALE) plus their normalised object coordinates, through the global set abstraction."""
+    GRIPPER_SCALE) plus their normalised object coordinates, through the global set abstraction, and
+    (``grasp_patch``) encodes the object points nearest its pads."""
 
     def __init__(self, config: EvaluatorConfig) -> None:
         super().__init__(config, point_channels=0, pool_extra=3)
+        self.patch = GraspPatch(config.grasp_patch, config.grasp_patch_mlp) if config.grasp_patch else None
+        if self.patch is not None:
+            self.out_dim += self.patch.out_dim
 
     def encode(self, obj: ObjectInputs) -> dict[str, Any]:
         xyz, centre, scale = normalise(obj.points)
         centres, tokens = self.tokens(xyz, None, self.contexts(obj))
-        return {"centres_O": centres * scale + centre, "centres": centres, "tokens": tokens}
+        return {"centres_O": centres * scale + centre, "centres": centres, "tokens": tokens, "points": obj.points}
 
     def score(self, state: dict[str, Any], X_OG: torch.Tensor) -> torch.Tensor:
         batch, grasps = X_OG.shape[:2]
@@ -452,8 +488,10 @@ class CachedObjectGeometry(_Geometry):
             [state["centres"].unsqueeze(1).expand(-1, grasps, -1, -1), state["tokens"].unsqueeze(1).expand(
                 -1, grasps, -1, -1)], dim=-1,
         )
-        pooled = self.pool(p_GT.flatten(0, 1), features.flatten(0, 1))
-        return self.head(pooled).view(batch, grasps, -1)
+        pooled = self.head(self.pool(p_GT.flatten(0, 1), features.flatten(0, 1))).view(batch, grasps, -1)
+        if self.patch is None:
+            return pooled
+        return torch.cat([pooled, self.patch(state["points"], X_OG)], dim=-1)
 
 
 @dataclass
@@ -475,24 +513,33 @@ class GraspScorer(nn.Module):
         geometry_class = InCloudGeometry if config.grasp_conditioning == "in_cloud" else CachedObjectGeometry
         self.geometry = geometry_class(config)
         self.context = context
-        in_dim = self.geometry.out_dim + (0 if context is None else context.out_dim)
+        in_dim = self.geometry.out_dim + (0 if context is None else context.out_dim) + int(config.stability_prior)
         self.head = mlp([in_dim, *config.head_dims, 1], dropout=config.head_dropout)
 
     def encode_object(self, obj: ObjectInputs) -> ObjectEncoding:
         context = None if self.context is None else self.context(obj)
         return ObjectEncoding(self.geometry.encode(obj), context)
 
-    def score_grasps(self, encoding: ObjectEncoding, X_OG: torch.Tensor) -> torch.Tensor:
-        """Logits [B, G] of grasps X_OG [B, G, 4, 4] against encoded objects."""
+    def score_grasps(self, encoding: ObjectEncoding, X_OG: torch.Tensor,
+                     sampler_scores: torch.Tensor | None = None) -> torch.Tensor:
+        """Logits [B, G] of grasps X_OG [B, G, 4, 4] against encoded objects; ``sampler_scores`` [B, G] in
+        [0, 1] are read only by a ``stability_prior`` model, which needs them."""
         batch, grasps = X_OG.shape[:2]
         features = self.geometry.score(encoding.geometry, X_OG.to(torch.float32))
         if encoding.context is not None:
             features = torch.cat([features, encoding.context.unsqueeze(1).expand(-1, grasps, -1)], dim=-1)
+        if self.config.stability_prior:
+            if sampler_scores is None or sampler_scores.shape != X_OG.shape[:2]:
+                raise FgDrakeError(f"evaluator '{self.config.name}' reads the sampler's score of every grasp "
+                                   f"(stability_prior): pass sampler_scores of shape {tuple(X_OG.shape[:2])}")
+            features = torch.cat([features, sampler_scores.to(features).unsqueeze(-1)], dim=-1)
         return self.head(features.flatten(0, 1)).view(batch, grasps)
 
-    def forward(self, obj: ObjectInputs, X_OG: torch.Tensor) -> torch.Tensor:
+    def forward(self, obj: ObjectInputs, X_OG: torch.Tensor, sampler_scores: torch.Tensor | None = None
+                ) -> torch.Tensor:
         """Logits [B] of one grasp X_OG [B, 4, 4] per object context (the training path)."""
-        return self.score_grasps(self.encode_object(obj), X_OG.unsqueeze(1)).squeeze(1)
+        scores = None if sampler_scores is None else sampler_scores.unsqueeze(1)
+        return self.score_grasps(self.encode_object(obj), X_OG.unsqueeze(1), scores).squeeze(1)
 
 
 def foundationgrasp(config: EvaluatorConfig) -> GraspScorer:

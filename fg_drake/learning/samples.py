@@ -226,31 +226,34 @@ class Collator:
             task_words=f.vectors(tasks, NAME_LENGTH),
         )
 
-    def __call__(self, items: list[dict[str, Any]]) -> tuple[ObjectInputs, torch.Tensor, torch.Tensor]:
-        """Training batches: one grasp per item -> (objects, X_OG [B, 4, 4], labels [B])."""
+    def __call__(self, items: list[dict[str, Any]]) -> tuple[ObjectInputs, torch.Tensor, torch.Tensor, torch.Tensor]:
+        """Training batches: one grasp per item -> (objects, X_OG [B, 4, 4], labels [B], sampler scores [B])."""
         X_OG = torch.from_numpy(np.concatenate([item["X_OG"] for item in items]))
         labels = torch.from_numpy(np.concatenate([item["labels"] for item in items]))
-        return self.objects(items), X_OG, labels
+        scores = torch.from_numpy(np.concatenate([item["sampler_scores"] for item in items]).astype(np.float32))
+        return self.objects(items), X_OG, labels, scores
 
 
 class PairCollator(Collator):
     """Training batches of whole pairs: every labelled grasp of an item scores against one object encoding.
 
     Grasp counts differ between pairs, so grasps are padded with the identity pose and masked out:
-    -> (objects, X_OG [B, G, 4, 4], labels [B, G], mask [B, G]).
+    -> (objects, X_OG [B, G, 4, 4], labels [B, G], sampler scores [B, G], mask [B, G]).
     """
 
-    def __call__(self, items: list[dict[str, Any]]) -> tuple[ObjectInputs, torch.Tensor, torch.Tensor, torch.Tensor]:
+    def __call__(self, items: list[dict[str, Any]]
+                 ) -> tuple[ObjectInputs, torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
         count = max(len(item["labels"]) for item in items)
         X_OG = torch.eye(4).repeat(len(items), count, 1, 1)
-        labels = torch.zeros(len(items), count)
+        labels, scores = torch.zeros(len(items), count), torch.zeros(len(items), count)
         mask = torch.zeros(len(items), count, dtype=torch.bool)
         for i, item in enumerate(items):
             g = len(item["labels"])
             X_OG[i, :g] = torch.from_numpy(item["X_OG"])
             labels[i, :g] = torch.from_numpy(item["labels"])
+            scores[i, :g] = torch.from_numpy(np.asarray(item["sampler_scores"], dtype=np.float32))
             mask[i, :g] = True
-        return self.objects(items), X_OG, labels, mask
+        return self.objects(items), X_OG, labels, scores, mask
 
 
 def training_specs(store: ShardStore, pairs: list[tuple[int, int]]) -> list[ItemSpec]:

@@ -47,10 +47,16 @@ class TaskGraspScorer:
         self.features.add([class_name, task], NAME_LENGTH, pooled=True)
         return texts
 
+    @property
+    def reads_stability(self) -> bool:
+        """Whether the model's score already includes the sampler's stability score (``stability_prior``)."""
+        return self.model.config.stability_prior
+
     @torch.inference_mode()
     def score(self, points_O: np.ndarray, rgb: np.ndarray, X_OG: np.ndarray, class_name: str, task: str,
-              instruction: str) -> np.ndarray:
-        """Scores [G] of grasps X_OG [G, 4, 4] on the cloud points_O [N, 3] (m) with the crop rgb [H, W, 3]."""
+              instruction: str, sampler_scores: np.ndarray | None = None) -> np.ndarray:
+        """Scores [G] of grasps X_OG [G, 4, 4] on the cloud points_O [N, 3] (m) with the crop rgb [H, W, 3];
+        ``sampler_scores`` [G], the candidates' stability scores, are needed by a ``stability_prior`` model."""
         points_O = np.asarray(points_O, dtype=np.float32)
         if points_O.ndim != 2 or points_O.shape[1] != 3 or len(points_O) == 0:
             raise FgDrakeError(f"object cloud must be a non-empty [N, 3] array, got shape {points_O.shape}")
@@ -65,4 +71,6 @@ class TaskGraspScorer:
         }
         encoding = self.model.encode_object(self.collator.objects([item]).to(self.device))
         grasps = torch.from_numpy(np.asarray(X_OG, dtype=np.float32))[None].to(self.device)
-        return torch.sigmoid(self.model.score_grasps(encoding, grasps))[0].cpu().numpy()
+        stability = None if sampler_scores is None else torch.as_tensor(
+            np.asarray(sampler_scores, dtype=np.float32))[None].to(self.device)
+        return torch.sigmoid(self.model.score_grasps(encoding, grasps, stability))[0].cpu().numpy()

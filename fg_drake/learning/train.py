@@ -29,7 +29,13 @@ from fg_drake.learning.baselines import build_model
 from fg_drake.learning.checkpoint import load_checkpoint, save_checkpoint
 from fg_drake.learning.dataset_format import read_index
 from fg_drake.learning.evaluate import CHECKPOINT_NAME, score_pairs
-from fg_drake.learning.evaluator import EvaluatorConfig, GraspScorer, ObjectInputs, config_to_dict
+from fg_drake.learning.evaluator import (
+    EvaluatorConfig,
+    GraspScorer,
+    ObjectInputs,
+    config_from_dict,
+    config_to_dict,
+)
 from fg_drake.learning.metrics import mean_ap
 from fg_drake.learning.samples import (
     NAME_LENGTH,
@@ -99,6 +105,11 @@ def learning_rate_factor(config: TrainConfig):
     return factor
 
 
+def _with_defaults(recorded: dict[str, Any] | None) -> dict[str, Any] | None:
+    """A recorded evaluator config with fields added since it was written at their defaults."""
+    return None if recorded is None else config_to_dict(config_from_dict(recorded))
+
+
 def _seed_for(*parts: int) -> int:
     return int(np.random.default_rng(list(parts)).integers(2**62))
 
@@ -166,7 +177,7 @@ class Trainer:
             ("method", self.method, meta.get("method")),
             ("setting", self.setting, meta.get("setting")),
             ("fold", self.fold, meta.get("fold")),
-            ("evaluator_config", config_to_dict(self.config), meta.get("evaluator_config")),
+            ("evaluator_config", config_to_dict(self.config), _with_defaults(meta.get("evaluator_config"))),
             ("train_config", same_run(self.train_config.to_dict()), same_run(meta.get("train_config", {}))),
         ):
             if json.loads(json.dumps(recorded)) != json.loads(json.dumps(value)):
@@ -214,15 +225,16 @@ class Trainer:
         return {"loss": float(np.mean(losses)), "samples": samples, "samples_per_s": samples / seconds,
                 "grasps_per_s": grasps / seconds, "lr": self.optimizer.param_groups[0]["lr"]}
 
-    def _loss(self, objects: ObjectInputs, X_OG: torch.Tensor, labels: torch.Tensor,
+    def _loss(self, objects: ObjectInputs, X_OG: torch.Tensor, labels: torch.Tensor, sampler_scores: torch.Tensor,
               mask: torch.Tensor | None = None) -> tuple[torch.Tensor, int]:
         """(loss, labelled grasps): plain BCE for grasp items; for pair items, BCE with positives and
         negatives each carrying half the weight (the balance sampling gives grasp items)."""
         objects, X_OG, labels = objects.to(self.device), X_OG.to(self.device), labels.to(self.device)
+        sampler_scores = sampler_scores.to(self.device)
         if mask is None:
-            return F.binary_cross_entropy_with_logits(self.model(objects, X_OG), labels), len(labels)
+            return F.binary_cross_entropy_with_logits(self.model(objects, X_OG, sampler_scores), labels), len(labels)
         mask = mask.to(self.device)
-        logits = self.model.score_grasps(self.model.encode_object(objects), X_OG)[mask]
+        logits = self.model.score_grasps(self.model.encode_object(objects), X_OG, sampler_scores)[mask]
         labels = labels[mask]
         positive = labels > 0.5
         weights = torch.where(positive, 0.5 / positive.sum().clamp_min(1), 0.5 / (~positive).sum().clamp_min(1))
