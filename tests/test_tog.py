@@ -142,6 +142,12 @@ def test_failure_report_counts_modes_and_orders_the_worst(tmp_path, capsys):
     assert entry["modes"] == {"action: object not lifted (rose # cm)": 2,
                               "perception: touches body, which pour needs free": 2}
     assert [case["trial"] for case in report["worst"]] == [4, 3, 1]
+    assert entry["ranking"] == {}  # these records predate the candidate census
+    for r, rank in zip(records[3:], (3, None)):
+        r.details.update(compatible_candidates=0 if rank is None else 2, first_compatible_rank=rank)
+    records[0].details.update(compatible_candidates=5, first_compatible_rank=1)
+    census = failure_report(records)["settings"]["held_out_class/foundationgrasp"]["ranking"]
+    assert census == {"ranked first": 1, "ranked lower": 1, "none offered": 1}
     (tmp_path / "trials.jsonl").write_text("".join(r.to_json() + "\n" for r in records))
     from fg_drake.trials.report_cli import register
 
@@ -149,7 +155,8 @@ def test_failure_report_counts_modes_and_orders_the_worst(tmp_path, capsys):
     register(parser.add_subparsers())
     args = parser.parse_args(["report", str(tmp_path), "--worst", "2"])
     assert args.func(args) == 0
-    assert "object not lifted (rose # cm)" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert "object not lifted (rose # cm)" in printed and "ranked lower 1" in printed
     with pytest.raises(FgDrakeError, match="no trial records"):
         print_report(tmp_path / "missing")
 
@@ -236,6 +243,7 @@ def test_a_tog_trial_runs_through_the_planner_to_the_hold(tmp_path):
     setup = TrialSetup.create(scenario, tmp_path / "run" / "cache")
     result = run_tog_trial(setup, 0)
     assert list(result.stages) == ["grounding", "perception", "planning", "action"], result.stages
+    assert result.details["first_compatible_rank"] == 1 <= result.details["compatible_candidates"]
     assert result.details["planning_attempts"] >= 1 and result.chosen_grasp["rank"] < result.details["candidates"]
     assert {"closed_width", "held_width", "rise"} <= set(result.details) or "approach_shift" in result.details
     assert result.success == result.stages["action"].passed

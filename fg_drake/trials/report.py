@@ -26,12 +26,25 @@ def _badness(record: TrialRecord) -> tuple[int, float]:
     return STAGES.index(stage) if stage in STAGES else len(STAGES), -float(record.details.get("top_score", 0.0))
 
 
+def _ranking_census(entry: dict, record: TrialRecord) -> None:
+    """Counts, over trials whose top grasp was judged, whether a task-compatible candidate was ranked first,
+    lower, or offered at all: the ranker's misses against the sampler's (records of older runs lack it)."""
+    if "compatible_candidates" not in record.details:
+        return
+    rank = record.details["first_compatible_rank"]
+    key = "none offered" if rank is None else "ranked first" if rank == 1 else "ranked lower"
+    entry["ranking"][key] += 1
+
+
 def failure_report(records: list[TrialRecord], worst: int = 10) -> dict:
-    """Failure modes by count per setting, and the ``worst`` failed trials (see the module docstring)."""
+    """Failure modes by count per setting, where the first compatible candidate was ranked, and the ``worst``
+    failed trials (see the module docstring)."""
     settings: dict[str, dict] = {}
     for record in records:
-        entry = settings.setdefault(record.setting, {"trials": 0, "failed": 0, "modes": Counter()})
+        entry = settings.setdefault(record.setting, {"trials": 0, "failed": 0, "modes": Counter(),
+                                                     "ranking": Counter()})
         entry["trials"] += 1
+        _ranking_census(entry, record)
         mode = failure_mode(record)
         if mode is not None:
             entry["failed"] += 1
@@ -43,7 +56,8 @@ def failure_report(records: list[TrialRecord], worst: int = 10) -> dict:
         "top_score": r.details.get("top_score"), "snapshot": r.details.get("snapshot", ""),
     } for r in failed[:worst]]
     return {
-        "settings": {k: {**v, "modes": dict(v["modes"].most_common())} for k, v in settings.items()},
+        "settings": {k: {**v, "modes": dict(v["modes"].most_common()), "ranking": dict(v["ranking"])}
+                     for k, v in settings.items()},
         "worst": cases,
     }
 
@@ -67,6 +81,10 @@ def print_report(run_dir: Path, worst: int = 10, console: Console | None = None)
         for mode, count in entry["modes"].items():
             table.add_row(mode, str(count))
         console.print(table)
+        if entry["ranking"]:
+            judged = sum(entry["ranking"].values())
+            console.print(f"  first task-compatible candidate (ground truth), over the {judged} trials whose top grasp "
+                          "was judged: " + ", ".join(f"{key} {count}" for key, count in sorted(entry["ranking"].items())))
     if report["worst"]:
         console.print("[bold]worst cases[/bold] (replay: run_tog_trial(setup, trial, meshcat) on the run's scenario)")
     for case in report["worst"]:

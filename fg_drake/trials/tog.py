@@ -343,10 +343,13 @@ class _Referee:
             return False
         if ranked.reject or not ranked.candidates:
             return record.record("perception", False, ranked.reason, seconds)
-        best = ranked.candidates[0]
-        X_OG = (sim.body_pose(owner).inverse() @ RigidTransform(best.X_WG)).GetAsMatrix4()
-        label = label_grasp(self._by_name[owner].annotated, X_OG, best.width, draw.task)
-        record.details.update(top_score=round(float(ranked.scores[0]), 4), top_parts=sorted(label.touched_parts))
+        X_BW = sim.body_pose(owner).inverse()
+        labels = [label_grasp(self._by_name[owner].annotated, (X_BW @ RigidTransform(c.X_WG)).GetAsMatrix4(), c.width,
+                              draw.task) for c in ranked.candidates]
+        label = labels[0]
+        positive = [rank for rank, candidate_label in enumerate(labels, start=1) if candidate_label.positive]
+        record.details.update(top_score=round(float(ranked.scores[0]), 4), top_parts=sorted(label.touched_parts),
+                              compatible_candidates=len(positive), first_compatible_rank=positive[0] if positive else None)
         return record.record("perception", label.positive, "" if label.positive else label.reason, seconds)
 
     def _planning(self, s: PlannerState) -> bool:
