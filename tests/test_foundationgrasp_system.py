@@ -50,8 +50,6 @@ def tiny_resources(folder: Path):
 class HeightScorer:
     """Scores grasps by the height of G in O (higher is better), squashed into [0, 1]; counts its calls."""
 
-    reads_stability = False
-
     def __init__(self, offset: float = 0.0) -> None:
         self.calls, self.offset = 0, offset
 

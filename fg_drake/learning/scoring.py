@@ -47,11 +47,6 @@ class TaskGraspScorer:
         self.features.add([class_name, task], NAME_LENGTH, pooled=True)
         return texts
 
-    @property
-    def reads_stability(self) -> bool:
-        """Whether the model's score already includes the sampler's stability score (``stability_prior``)."""
-        return self.model.config.stability_prior
-
     @torch.inference_mode()
     def score(self, points_O: np.ndarray, rgb: np.ndarray, X_OG: np.ndarray, class_name: str, task: str,
               instruction: str, sampler_scores: np.ndarray | None = None) -> np.ndarray:

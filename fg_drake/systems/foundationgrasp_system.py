@@ -5,8 +5,9 @@ segmentation (table plane + clustering, or the label image in oracle mode), grou
 named object; :mod:`fg_drake.perception.grounding`), sampling (the task-agnostic antipodal sampler on that
 segment, collision-checked against the whole view) and evaluation (the FoundationGrasp / GraspGPT scorer, or
 TAG's own sampler score). The grasps are ranked by ``config.ranking``: by default the task score times the
-sampler's stability score, which the evaluator does not predict (a ``stability_prior`` evaluator reads that
-score itself, so its task score is the ranking); ``task`` ranks by the task score alone, as the paper does. Every task score below ``config.reject_threshold`` is the paper's commonsense rejection (the trial
+sampler's stability score, which the evaluator does not predict well (a ``stability_prior`` evaluator reads
+that score too, and the product still ranks better in the held-out-class trials: docs/results.md); ``task``
+ranks by the task score alone, as the paper does. Every task score below ``config.reject_threshold`` is the paper's commonsense rejection (the trial
 fills that in from the checkpoint's calibration, fg_drake.learning.calibration).
 
 All of that lives in one Drake cache entry that depends on the input ports, so the three outputs (ranked
@@ -49,10 +50,8 @@ MIN_CLOUD_POINTS = 100
 
 
 class GraspScorer(Protocol):
-    """fg_drake.learning.scoring.TaskGraspScorer: task scores in [0, 1] of grasps X_OG on a cloud in O;
-    ``reads_stability``: the score already includes the sampler's stability score passed in."""
-
-    reads_stability: bool
+    """fg_drake.learning.scoring.TaskGraspScorer: task scores in [0, 1] of grasps X_OG on a cloud in O (a
+    ``stability_prior`` model also reads the candidates' sampler scores)."""
 
     def score(self, points_O: np.ndarray, rgb: np.ndarray, X_OG: np.ndarray, class_name: str, task: str,
               instruction: str, sampler_scores: np.ndarray | None = None) -> np.ndarray: ...
@@ -228,8 +227,7 @@ class FoundationGraspSystem(LeafSystem):
             task_scores = np.asarray(self._scorer.score(
                 target.points - p_WO, square_crop(rgb, target, self._config.crop_pixels), X_OG, result.class_name,
                 result.task, instruction, stability), dtype=float)
-            multiply = self._config.ranking == "task_x_stability" and not self._scorer.reads_stability
-            scores = task_scores * stability if multiply else task_scores
+            scores = task_scores * stability if self._config.ranking == "task_x_stability" else task_scores
         order = np.argsort(-scores, kind="stable")
         result.candidates = [candidates[i] for i in order]
         result.scores, result.task_scores = scores[order], task_scores[order]
