@@ -146,8 +146,10 @@ def test_failure_report_counts_modes_and_orders_the_worst(tmp_path, capsys):
     for r, rank in zip(records[3:], (3, None)):
         r.details.update(compatible_candidates=0 if rank is None else 2, first_compatible_rank=rank)
     records[0].details.update(compatible_candidates=5, first_compatible_rank=1)
-    census = failure_report(records)["settings"]["held_out_class/foundationgrasp"]["ranking"]
-    assert census == {"ranked first": 1, "ranked lower": 1, "none offered": 1}
+    records[3].details["ranked_candidates"] = [[0.9, 0.2, 0], [0.5, 0.9, 1], [0.1, 0.8, 0]]  # task, stability, truth
+    entry = failure_report(records)["settings"]["held_out_class/foundationgrasp"]
+    assert entry["ranking"] == {"ranked first": 1, "ranked lower": 1, "none offered": 1}
+    assert entry["rerank"] == {"task": 0, "stability": 1, "task_x_stability": 1}
     (tmp_path / "trials.jsonl").write_text("".join(r.to_json() + "\n" for r in records))
     from fg_drake.trials.report_cli import register
 
@@ -244,6 +246,7 @@ def test_a_tog_trial_runs_through_the_planner_to_the_hold(tmp_path):
     result = run_tog_trial(setup, 0)
     assert list(result.stages) == ["grounding", "perception", "planning", "action"], result.stages
     assert result.details["first_compatible_rank"] == 1 <= result.details["compatible_candidates"]
+    assert len(result.details["ranked_candidates"]) == result.details["candidates"]
     assert result.details["planning_attempts"] >= 1 and result.chosen_grasp["rank"] < result.details["candidates"]
     assert {"closed_width", "held_width", "rise"} <= set(result.details) or "approach_shift" in result.details
     assert result.success == result.stages["action"].passed

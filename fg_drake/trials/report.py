@@ -26,14 +26,25 @@ def _badness(record: TrialRecord) -> tuple[int, float]:
     return STAGES.index(stage) if stage in STAGES else len(STAGES), -float(record.details.get("top_score", 0.0))
 
 
+RANKINGS: dict[str, tuple[float, float]] = {"task": (1.0, 0.0), "stability": (0.0, 1.0), "task_x_stability": (1.0, 1.0)}
+
+
 def _ranking_census(entry: dict, record: TrialRecord) -> None:
     """Counts, over trials whose top grasp was judged, whether a task-compatible candidate was ranked first,
-    lower, or offered at all: the ranker's misses against the sampler's (records of older runs lack it)."""
-    if "compatible_candidates" not in record.details:
+    lower, or offered at all: the ranker's misses against the sampler's; and, re-ranking the recorded candidates
+    (task score, stability, ground truth) offline, how often each ranking would have put a compatible one first.
+    Records of older runs lack these."""
+    details = record.details
+    if "compatible_candidates" not in details:
         return
-    rank = record.details["first_compatible_rank"]
+    rank = details["first_compatible_rank"]
     key = "none offered" if rank is None else "ranked first" if rank == 1 else "ranked lower"
     entry["ranking"][key] += 1
+    rows = np.asarray(details.get("ranked_candidates", []), dtype=float).reshape(-1, 3)
+    if len(rows):
+        for name, (a, b) in RANKINGS.items():
+            score = rows[:, 0] ** a * rows[:, 1] ** b
+            entry["rerank"][name] += int(rows[int(np.argmax(score)), 2])
 
 
 def failure_report(records: list[TrialRecord], worst: int = 10) -> dict:
@@ -42,7 +53,7 @@ def failure_report(records: list[TrialRecord], worst: int = 10) -> dict:
     settings: dict[str, dict] = {}
     for record in records:
         entry = settings.setdefault(record.setting, {"trials": 0, "failed": 0, "modes": Counter(),
-                                                     "ranking": Counter()})
+                                                     "ranking": Counter(), "rerank": Counter()})
         entry["trials"] += 1
         _ranking_census(entry, record)
         mode = failure_mode(record)
@@ -56,8 +67,8 @@ def failure_report(records: list[TrialRecord], worst: int = 10) -> dict:
         "top_score": r.details.get("top_score"), "snapshot": r.details.get("snapshot", ""),
     } for r in failed[:worst]]
     return {
-        "settings": {k: {**v, "modes": dict(v["modes"].most_common()), "ranking": dict(v["ranking"])}
-                     for k, v in settings.items()},
+        "settings": {k: {**v, "modes": dict(v["modes"].most_common()), "ranking": dict(v["ranking"]),
+                         "rerank": dict(v["rerank"])} for k, v in settings.items()},
         "worst": cases,
     }
 
@@ -85,6 +96,9 @@ def print_report(run_dir: Path, worst: int = 10, console: Console | None = None)
             judged = sum(entry["ranking"].values())
             console.print(f"  first task-compatible candidate (ground truth), over the {judged} trials whose top grasp "
                           "was judged: " + ", ".join(f"{key} {count}" for key, count in sorted(entry["ranking"].items())))
+        if entry["rerank"]:
+            console.print("  the recorded candidates re-ranked offline, a compatible one first: "
+                          + ", ".join(f"by {name} {entry['rerank'].get(name, 0)}" for name in RANKINGS))
     if report["worst"]:
         console.print("[bold]worst cases[/bold] (replay: run_tog_trial(setup, trial, meshcat) on the run's scenario)")
     for case in report["worst"]:

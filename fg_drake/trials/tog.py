@@ -349,7 +349,9 @@ class _Referee:
         label = labels[0]
         positive = [rank for rank, candidate_label in enumerate(labels, start=1) if candidate_label.positive]
         record.details.update(top_score=round(float(ranked.scores[0]), 4), top_parts=sorted(label.touched_parts),
-                              compatible_candidates=len(positive), first_compatible_rank=positive[0] if positive else None)
+                              compatible_candidates=len(positive), first_compatible_rank=positive[0] if positive else None,
+                              ranked_candidates=[[round(float(t), 4), round(float(c.score), 4), int(lab.positive)]
+                                                 for t, c, lab in zip(ranked.task_scores, ranked.candidates, labels)])
         return record.record("perception", label.positive, "" if label.positive else label.reason, seconds)
 
     def _planning(self, s: PlannerState) -> bool:
