@@ -7,8 +7,9 @@ segment, collision-checked against the whole view) and evaluation (the Foundatio
 TAG's own sampler score). The grasps are ranked by ``config.ranking``: by default the task score times the
 sampler's stability score, which the evaluator does not predict well (a ``stability_prior`` evaluator reads
 that score too, and the product still ranks better in the held-out-class trials: docs/results.md); ``task``
-ranks by the task score alone, as the paper does. Every task score below ``config.reject_threshold`` is the paper's commonsense rejection (the trial
-fills that in from the checkpoint's calibration, fg_drake.learning.calibration).
+ranks by the task score alone, as the paper does. Every task score below ``config.reject_threshold`` is the
+paper's commonsense rejection (the trial fills that in from the checkpoint's calibration,
+fg_drake.learning.calibration).
 
 All of that lives in one Drake cache entry that depends on the input ports, so the three outputs (ranked
 grasps, best X_WG, reject flag) share one computation, and it reruns only when an input changes.
