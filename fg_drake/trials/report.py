@@ -19,6 +19,7 @@ from rich.table import Table
 
 from fg_drake.errors import FgDrakeError
 from fg_drake.trials.records import STAGES, TrialRecord, failure_mode, read_records
+from fg_drake.trials.tog_config import RANKINGS, ranking_scores
 
 RECORDS_FILE = "trials.jsonl"
 def _badness(record: TrialRecord) -> tuple[int, float]:
@@ -26,7 +27,7 @@ def _badness(record: TrialRecord) -> tuple[int, float]:
     return STAGES.index(stage) if stage in STAGES else len(STAGES), -float(record.details.get("top_score", 0.0))
 
 
-RANKINGS: dict[str, tuple[float, float]] = {"task": (1.0, 0.0), "stability": (0.0, 1.0), "task_x_stability": (1.0, 1.0)}
+RERANKINGS = (*RANKINGS, "stability")  # tog.ranking's choices and TAG's (the sampler's score alone)
 
 
 def _ranking_census(entry: dict, record: TrialRecord) -> None:
@@ -42,8 +43,8 @@ def _ranking_census(entry: dict, record: TrialRecord) -> None:
     entry["ranking"][key] += 1
     rows = np.asarray(details.get("ranked_candidates", []), dtype=float).reshape(-1, 3)
     if len(rows):
-        for name, (a, b) in RANKINGS.items():
-            score = rows[:, 0] ** a * rows[:, 1] ** b
+        for name in RERANKINGS:
+            score = rows[:, 1] if name == "stability" else ranking_scores(name, rows[:, 0], rows[:, 1])
             entry["rerank"][name] += int(rows[int(np.argmax(score)), 2])
 
 
@@ -98,7 +99,7 @@ def print_report(run_dir: Path, worst: int = 10, console: Console | None = None)
                           "was judged: " + ", ".join(f"{key} {count}" for key, count in sorted(entry["ranking"].items())))
         if entry["rerank"]:
             console.print("  the recorded candidates re-ranked offline, a compatible one first: "
-                          + ", ".join(f"by {name} {entry['rerank'].get(name, 0)}" for name in RANKINGS))
+                          + ", ".join(f"by {name} {entry['rerank'].get(name, 0)}" for name in RERANKINGS))
     if report["worst"]:
         console.print("[bold]worst cases[/bold] (replay: run_tog_trial(setup, trial, meshcat) on the run's scenario)")
     for case in report["worst"]:

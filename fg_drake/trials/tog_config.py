@@ -10,6 +10,8 @@ FgDrakeError at load time.
 import dataclasses as dc
 from pathlib import Path
 
+import numpy as np
+
 from fg_drake.errors import FgDrakeError
 
 METHODS = ("foundationgrasp", "graspgpt", "tag")
@@ -19,6 +21,11 @@ GROUNDINGS = ("geometry", "clip", "oracle")
 CLUTTER_LEVELS = ("light", "medium", "heavy")
 RANKINGS = ("task", "task_x_stability")
 CHECKPOINT_DIR = "checkpoints"  # under models/: where a bare checkpoint file name is looked up
+
+
+def ranking_scores(ranking: str, task_scores: np.ndarray, stability: np.ndarray) -> np.ndarray:
+    """The scores candidates are ranked by (``tog.ranking``): the task score, or it times the sampler's score."""
+    return task_scores * stability if ranking == "task_x_stability" else task_scores
 
 
 @dc.dataclass
