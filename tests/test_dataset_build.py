@@ -2,6 +2,8 @@
 annotation table, a rerun skips finished instances, a corrupt shard is reported and rebuilt, bad settings and
 an unreachable Ray head are refused."""
 
+import json
+import shutil
 import time
 from dataclasses import replace
 
@@ -129,11 +131,42 @@ def test_grasps_topped_up_without_the_table_are_labelled_without_it():
     assert set(np.unique(shard.labels)) <= {0, 1}
 
 
+def test_view_grasps_come_from_the_high_views_and_with_none_the_fused_cloud_decides():
+    """``grasp_cloud: views`` samples on the single views from the wrist camera's elevation, with the table;
+    with no view that high it tops up from the fused cloud, which is then exactly the fused build."""
+    views = replace(CONFIG, views=6, grasp_cloud="views")
+    shard = build_instance(Job("mug", 0), views)
+    fused = build_instance(Job("mug", 0), replace(views, grasp_cloud="fused"))
+    assert len(shard.X_OG) == views.grasps and not np.allclose(shard.X_OG, fused.X_OG)
+    p_OC = np.einsum("gij,kj->gki", shard.X_OG[:, :3, :3], gripper.control_points()) + shard.X_OG[:, None, :3, 3]
+    assert (p_OC[..., 2].min(axis=1) > 0.0).all()  # sampled with the table in reach
+    none_high = build_instance(Job("mug", 0), replace(views, grasp_min_elevation_deg=89.0))
+    assert np.array_equal(none_high.X_OG, fused.X_OG) and np.array_equal(none_high.labels, fused.labels)
+
+
+def test_a_build_recorded_before_grasp_cloud_existed_resumes_as_fused(built, tmp_path, capsys):
+    root, _ = built
+    copy = tmp_path / "old"
+    shutil.copytree(root, copy)
+    record = json.loads((copy / "build.json").read_text())
+    del record["config"]["grasp_cloud"], record["config"]["grasp_min_elevation_deg"]
+    (copy / "build.json").write_text(json.dumps(record))
+    common = ["dataset", "build", "--out", str(copy), "--classes", *CLASSES, "--instances", str(INSTANCES),
+              "--views", "4", "--render-size", "96", "72", "--crop", "32", "--fused-points", "1500",
+              "--partial-points", "300", "--workers", "0"]
+    assert main(common) == 0  # the settings it lacks were at their defaults then
+    assert "0 built, 4 already valid" in capsys.readouterr().out
+    assert main([*common, "--grasp-cloud", "views"]) == 2
+    assert "grasp_cloud differ" in capsys.readouterr().err
+
+
 def test_bad_input_is_refused(tmp_path):
     with pytest.raises(FgDrakeError, match="unknown object class 'teapot'"):
         catalog_jobs(["teapot"])
     with pytest.raises(FgDrakeError, match="views"):
         BuildConfig(views=0)
+    with pytest.raises(FgDrakeError, match="'grasp_cloud' must be one of fused, views, got 'fuzed'"):
+        BuildConfig(grasp_cloud="fuzed")
     start = time.perf_counter()
     with pytest.raises(FgDrakeError, match="no Ray cluster reachable"):
         check_reachable("127.0.0.1:9", timeout=1.0)

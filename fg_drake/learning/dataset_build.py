@@ -5,9 +5,13 @@ Per instance (object frame O, metres, the object in its canonical resting pose o
    stereo noise (:func:`fg_drake.perception.cloud.add_depth_noise`) and is back-projected into O. A view's
    cloud is its single-view ``partial`` cloud; its normals (local PCA) face that view's camera, so the union
    of the views is a fused cloud with outward normals, voxel-averaged (TaskGrasp's fused representation).
-2. The antipodal sampler runs on the fused cloud with the table at z = 0; 25 grasps are a farthest-point
-   subset of its candidates. Flat objects (forks, books) leave too few table grasps: the rest is topped up
-   from a second pass with no table (the object as held clear of it), labelled without the table too.
+2. ``grasp_cloud: fused`` (TaskGrasp's way): the antipodal sampler runs on the fused cloud with the table at
+   z = 0; 25 grasps are a farthest-point subset of its candidates. ``grasp_cloud: views`` (the trials' way):
+   it runs, as in a trial, on each single view from the wrist camera's elevation (``grasp_min_elevation_deg``
+   and up), keeps each view's farthest-point subset, and 25 grasps are a farthest-point subset of their
+   union; an evaluator trained on them ranks the kind of candidates a robot sees (the fused cloud's include
+   grasps no single view offers). Too few table grasps (flat objects: forks, books) are topped up from the
+   fused cloud, then from a pass with no table (the object as held clear of it), labelled without it.
 3. Each grasp is closed once on the true meshes (:class:`fg_drake.grasping.ground_truth.GraspLabeler`) and
    labelled for every task; an incompatible class-task pair has only negatives.
 4. RGB views are stored as square crops around the object's silhouette, resized to ``crop`` pixels.
@@ -43,6 +47,7 @@ from fg_drake.vocabulary import TASKS, slug
 
 BUILD_FILE = "build.json"
 TABLE_Z = 0.0  # the table plane in O: the object rests on it in its canonical pose
+GRASP_CLOUDS = ("fused", "views")  # where the dataset's grasps are sampled (BuildConfig.grasp_cloud)
 
 
 @dataclass(frozen=True)
@@ -57,6 +62,8 @@ class BuildConfig:
     max_fused_points: int = 4096
     max_partial_points: int = 1024  # per view
     grasps: int = 25
+    grasp_cloud: str = "fused"  # fused: sample on the fused cloud | views: on single views, as a trial does
+    grasp_min_elevation_deg: float = 60.0  # views mode: the views sampled (the trials' wrist camera: ~67 deg)
     seed: int = 0  # noise, sampler and subsampling draws (the catalog's own seed stays 0)
 
     def __post_init__(self) -> None:
@@ -65,6 +72,9 @@ class BuildConfig:
                 raise FgDrakeError(f"dataset build: '{name}' must be >= 1, got {getattr(self, name)}")
         if self.voxel <= 0:
             raise FgDrakeError(f"dataset build: 'voxel' must be > 0 m, got {self.voxel}")
+        if self.grasp_cloud not in GRASP_CLOUDS:
+            raise FgDrakeError(f"dataset build: 'grasp_cloud' must be one of {', '.join(GRASP_CLOUDS)}, "
+                               f"got {self.grasp_cloud!r}")
 
 
 @dataclass(frozen=True)
@@ -144,20 +154,40 @@ def _pose_key(X: np.ndarray) -> bytes:
     return np.round(X[:3], 6).tobytes()
 
 
-def _grasps(points: np.ndarray, normals: np.ndarray, count: int, rng: np.random.Generator) -> list[tuple]:
-    """(candidate, table_z or None) for ``count`` grasps: FPS over the table pass, topped up without table."""
+def _grasps(points: np.ndarray, normals: np.ndarray, count: int, rng: np.random.Generator,
+            taken: set[bytes] | None = None) -> list[tuple]:
+    """(candidate, table_z or None) for ``count`` grasps not in ``taken``: FPS over the table pass, topped
+    up without the table."""
     from fg_drake.grasping.sampler import AntipodalSampler, SamplerConfig, farthest_subset
 
     sampler = AntipodalSampler(SamplerConfig(num_grasps=count))
     scale = sampler.config.fps_approach_scale
-    on_table = farthest_subset(sampler.sample_all(points, normals, points, TABLE_Z, rng), count, scale)
+    taken = set() if taken is None else set(taken)
+    fresh = [c for c in sampler.sample_all(points, normals, points, TABLE_Z, rng) if _pose_key(c.X_WG) not in taken]
+    on_table = farthest_subset(fresh, count, scale)
     chosen = [(candidate, TABLE_Z) for candidate in on_table]
     if len(chosen) < count:
         below = TABLE_Z - 1.0  # a plane a metre down: no table in reach of the hand
-        taken = {_pose_key(candidate.X_WG) for candidate in on_table}  # table grasps stay valid without it
+        taken |= {_pose_key(candidate.X_WG) for candidate in on_table}  # table grasps stay valid without it
         lifted = [c for c in sampler.sample_all(points, normals, points, below, rng) if _pose_key(c.X_WG) not in taken]
         chosen += [(candidate, None) for candidate in farthest_subset(lifted, count - len(chosen), scale)]
     return chosen
+
+
+def _elevation_deg(X_OC: np.ndarray, center: np.ndarray) -> float:
+    offset = X_OC[:3, 3] - center
+    return float(np.rad2deg(np.arcsin(offset[2] / np.linalg.norm(offset))))
+
+
+def _view_grasps(views: list[tuple[np.ndarray, np.ndarray]], count: int, rng: np.random.Generator) -> list[tuple]:
+    """(candidate, TABLE_Z) for up to ``count`` grasps: each view's candidates as a trial's sampler returns
+    them (its FPS subset, the view as the whole scene), then FPS over their union, best first."""
+    from fg_drake.grasping.sampler import AntipodalSampler, SamplerConfig, farthest_subset
+
+    sampler = AntipodalSampler(SamplerConfig())  # the trials' default sampler
+    union = [c for points, normals in views if len(points) for c in sampler.sample(points, normals, points, TABLE_Z, rng)]
+    union.sort(key=lambda c: -c.score)
+    return [(candidate, TABLE_Z) for candidate in farthest_subset(union, count, sampler.config.fps_approach_scale)]
 
 
 def build_instance(job: Job, config: BuildConfig, tasks: tuple[str, ...] = TASKS) -> InstanceShard:
@@ -185,7 +215,16 @@ def build_instance(job: Job, config: BuildConfig, tasks: tuple[str, ...] = TASKS
     fused, fused_normals = _fused(partial, normals, config.voxel)
     if len(fused) == 0:
         raise FgDrakeError(f"{job.record.instance_id}: no view of the object returned depth")
-    chosen = _grasps(fused, fused_normals, config.grasps, draws)
+    if config.grasp_cloud == "views":
+        center = obj.bounds().mean(axis=0)
+        sampled = [(points, view_normals) for points, view_normals, X_OC in zip(partial, normals, poses)
+                   if _elevation_deg(X_OC, center) >= config.grasp_min_elevation_deg]
+        chosen = _view_grasps(sampled, config.grasps, draws)
+    else:
+        chosen = []
+    if len(chosen) < config.grasps:
+        taken = {_pose_key(candidate.X_WG) for candidate, _ in chosen}
+        chosen += _grasps(fused, fused_normals, config.grasps - len(chosen), draws, taken)
     labeler = labeler_for(obj)
     labels = np.zeros((len(chosen), len(tasks)), dtype=np.int8)
     for g, (candidate, table_z) in enumerate(chosen):
@@ -246,7 +285,9 @@ def _check_config(root: Path, config: BuildConfig) -> None:
     if path.is_file():
         try:
             recorded = json.loads(path.read_text())["config"]
-        except (json.JSONDecodeError, KeyError, TypeError) as error:
+            defaults = asdict(BuildConfig())  # a setting added since that build was at its default then
+            recorded = {k: recorded.get(k, defaults[k]) for k in wanted} | recorded
+        except (json.JSONDecodeError, KeyError, TypeError, AttributeError) as error:
             raise FgDrakeError(f"{path} is not a build record ({error}); remove it to start over") from error
         if recorded != wanted:
             changed = sorted(k for k in wanted if recorded.get(k) != wanted[k])
