@@ -5,7 +5,14 @@ import pytest
 from sklearn.metrics import average_precision_score
 
 from fg_drake.errors import FgDrakeError
-from fg_drake.learning.metrics import ScoredPair, average_precision, group_ap, mean_ap
+from fg_drake.learning.metrics import (
+    ScoredPair,
+    average_precision,
+    group_ap,
+    mean_ap,
+    pair_metrics,
+    top1_rate,
+)
 
 
 def test_ap_equals_sklearn_on_random_data():
@@ -56,3 +63,13 @@ def test_mean_ap():
     assert np.isnan(mean_ap([_pairs()[3]])["class"])
     with pytest.raises(FgDrakeError):
         group_ap(_pairs(), "shelf")
+
+
+def test_top1_counts_the_best_scored_grasp_of_each_pair_with_a_positive():
+    pairs = _pairs()  # mug_0/pour: best 0.9 positive; mug_0/drink: best 0.8 negative; mug_1: 0.6 positive
+    assert top1_rate(pairs) == pytest.approx(2 / 3)  # knife_0 has no positive: not counted
+    assert np.isnan(top1_rate([pairs[3]]))
+    # a ranking with a high AP can still put a negative first: the two metrics answer different questions
+    first_wrong = ScoredPair("cup_0", "cup", "pour", np.array([0.9, 0.8, 0.7, 0.1]), np.array([0, 1, 1, 0]))
+    assert average_precision(first_wrong.labels, first_wrong.scores) > 0.5 and top1_rate([first_wrong]) == 0.0
+    assert set(pair_metrics(pairs)) == {"instance", "class", "task", "top1"}

@@ -121,6 +121,7 @@ def test_checkpoint_rebuilds_the_model_and_evaluation_writes_tables(dataset, fea
     assert set(summary) == {"tag", "foundationgrasp", "sgn", "gcngrasp_ow"}
     for entry in summary.values():
         assert 0.0 <= entry["instance"]["instance"]["mean"] <= 1.0
+        assert 0.0 <= entry["instance"]["top1"]["mean"] <= 1.0  # the robot's metric beside the paper's
     for name in ("results.json", "map.png", "pr_instance.png"):
         assert (tmp_path / "eval" / name).stat().st_size > 0
 

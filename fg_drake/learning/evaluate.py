@@ -20,7 +20,7 @@ from fg_drake.learning.baselines import KnownConcepts, build_model, sampler_scor
 from fg_drake.learning.checkpoint import load_checkpoint
 from fg_drake.learning.dataset_format import read_index
 from fg_drake.learning.evaluator import GraspScorer, config_from_dict
-from fg_drake.learning.metrics import GROUPINGS, ScoredPair, mean_ap
+from fg_drake.learning.metrics import GROUPINGS, METRICS, ScoredPair, pair_metrics
 from fg_drake.learning.samples import (
     Collator,
     GraspSamples,
@@ -130,13 +130,13 @@ def discover_runs(runs: Path, setting: str, fold: int, labels: list[str] | None 
 
 
 def summarise(per_fold: dict[str, dict[str, dict[int, dict[str, float]]]]) -> dict[str, Any]:
-    """mean and std over folds: label -> setting -> grouping -> {mean, std, folds}."""
+    """mean and std over folds: label -> setting -> metric (a grouping's mAP, top1) -> {mean, std, folds}."""
     summary: dict[str, Any] = {}
     for label, settings in per_fold.items():
         for setting, folds in settings.items():
-            for grouping in GROUPINGS:
-                values = [folds[f][grouping] for f in sorted(folds)]
-                summary.setdefault(label, {}).setdefault(setting, {})[grouping] = {
+            for metric in METRICS:
+                values = [folds[f][metric] for f in sorted(folds)]
+                summary.setdefault(label, {}).setdefault(setting, {})[metric] = {
                     "mean": float(np.nanmean(values)) if values else float("nan"),
                     "std": float(np.nanstd(values)) if values else float("nan"),
                     "folds": len(values),
@@ -159,7 +159,7 @@ def evaluate_all(dataset: Path, runs: Path, out: Path, features: TextFeatures, k
             runs_here = discover_runs(runs, setting, fold, labels)
             for label, pairs in evaluate_split(split, store, runs_here, features, knowledge, instruction,
                                                device=device).items():
-                per_fold[label][setting][fold] = mean_ap(pairs)
+                per_fold[label][setting][fold] = pair_metrics(pairs)
                 pooled[setting][label] += pairs
     summary = summarise(per_fold)
     out = Path(out)
@@ -174,11 +174,11 @@ def evaluate_all(dataset: Path, runs: Path, out: Path, features: TextFeatures, k
 
 
 def print_table(summary: dict[str, Any], settings: tuple[str, ...]) -> None:
-    """Methods x settings, each cell instance / class / task mAP as mean ± std over folds (percent)."""
+    """Methods x settings, each cell instance / class / task mAP and the top-1 rate, mean ± std over folds (%)."""
     from rich.console import Console
     from rich.table import Table
 
-    table = Table(title="mAP (%) instance / class / task, mean ± std over folds")
+    table = Table(title="mAP (%) instance / class / task, and top-1 (%), mean ± std over folds")
     table.add_column("method")
     for setting in settings:
         table.add_column(f"held-out {setting}")
@@ -186,8 +186,12 @@ def print_table(summary: dict[str, Any], settings: tuple[str, ...]) -> None:
         cells = []
         for setting in settings:
             entry = summary[label].get(setting)
-            cells.append("-" if entry is None else " / ".join(
-                f"{100 * entry[g]['mean']:.1f}±{100 * entry[g]['std']:.1f}" for g in GROUPINGS))
+            if entry is None:
+                cells.append("-")
+                continue
+            cell = " / ".join(f"{100 * entry[g]['mean']:.1f}±{100 * entry[g]['std']:.1f}" for g in GROUPINGS)
+            cell += f"\ntop-1 {100 * entry['top1']['mean']:.1f}±{100 * entry['top1']['std']:.1f}"
+            cells.append(cell)
         table.add_row(label, *cells)
     Console().print(table)
 

@@ -3,6 +3,10 @@
 AP is scikit-learn's ``average_precision_score``. Scores of all compatible object-task pairs of a group
 (an instance, a class or a task) are pooled into one ranking; a group without a positive is skipped
 (its AP is undefined), and the group mAP is the mean over the remaining groups.
+
+Top-1 is what a robot executes: the share of compatible pairs with a positive grasp whose best-scored grasp
+is positive. It can disagree with mAP (a model can order positives above most negatives yet put a negative
+first), and it is the offline counterpart of the trials' perception stage.
 """
 
 from __future__ import annotations
@@ -67,3 +71,18 @@ def mean_ap(pairs: list[ScoredPair]) -> dict[str, float]:
         values = list(group_ap(pairs, grouping).values())
         result[grouping] = float(np.mean(values)) if values else float("nan")
     return result
+
+
+def top1_rate(pairs: list[ScoredPair]) -> float:
+    """Share of the pairs holding a positive whose highest-scored grasp is positive (NaN when none does)."""
+    hits = [np.asarray(p.labels).ravel()[np.argmax(np.asarray(p.scores, dtype=float).ravel())] == 1
+            for p in pairs if (np.asarray(p.labels) == 1).any()]
+    return float(np.mean(hits)) if hits else float("nan")
+
+
+def pair_metrics(pairs: list[ScoredPair]) -> dict[str, float]:
+    """Instance, class and task mAP and the top-1 rate, keyed as ``METRICS``."""
+    return {**mean_ap(pairs), "top1": top1_rate(pairs)}
+
+
+METRICS: tuple[str, ...] = (*GROUPINGS, "top1")
