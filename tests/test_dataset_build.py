@@ -17,6 +17,7 @@ from fg_drake.grasping.ground_truth import labeler_for
 from fg_drake.learning.dataset_build import (
     BuildConfig,
     Job,
+    _posed,
     build_dataset,
     build_instance,
     catalog_jobs,
@@ -24,6 +25,7 @@ from fg_drake.learning.dataset_build import (
 from fg_drake.learning.dataset_format import read_index, read_shard
 from fg_drake.objects.annotations import compatible_tasks
 from fg_drake.objects.catalog import generate
+from fg_drake.objects.stable_poses import stable_poses
 from fg_drake.ray_cluster import check_reachable
 from fg_drake.vocabulary import TASKS
 
@@ -144,12 +146,33 @@ def test_view_grasps_come_from_the_high_views_and_with_none_the_fused_cloud_deci
     assert np.array_equal(none_high.X_OG, fused.X_OG) and np.array_equal(none_high.labels, fused.labels)
 
 
-def test_a_build_recorded_before_grasp_cloud_existed_resumes_as_fused(built, tmp_path, capsys):
+def test_resting_poses_are_drawn_from_the_instances_own_and_rest_on_the_table():
+    """``pose: resting`` turns each instance into one of its resting poses (drawn by probability, seeded by the
+    job), so the dataset shows mugs on their side as the trials do; ``canonical`` leaves it as modelled."""
+    resting = replace(CONFIG, pose="resting")
+    drawn = set()
+    for instance in range(6):
+        obj = generate("mug", instance)
+        posed = _posed(obj, resting, Job("mug", instance))
+        assert _posed(obj, CONFIG, Job("mug", instance)) is obj
+        assert posed.combined_mesh().bounds[0, 2] == pytest.approx(0.0, abs=1e-9)  # on the table plane
+        poses = [X for X, _ in stable_poses(obj)]
+        match = [i for i, X in enumerate(poses) if np.allclose(
+            posed.combined_mesh().vertices, obj.combined_mesh().vertices @ X[:3, :3].T + X[:3, 3], atol=1e-9)]
+        assert len(match) >= 1
+        drawn.add(match[0])
+        assert _posed(obj, resting, Job("mug", instance)).combined_mesh().vertices == pytest.approx(
+            posed.combined_mesh().vertices)  # deterministic
+    assert len(drawn) > 1  # not always the most probable pose
+
+
+def test_a_build_recorded_before_the_grasp_and_pose_settings_resumes_at_their_defaults(built, tmp_path, capsys):
     root, _ = built
     copy = tmp_path / "old"
     shutil.copytree(root, copy)
     record = json.loads((copy / "build.json").read_text())
-    del record["config"]["grasp_cloud"], record["config"]["grasp_min_elevation_deg"]
+    for key in ("grasp_cloud", "grasp_min_elevation_deg", "pose"):
+        del record["config"][key]
     (copy / "build.json").write_text(json.dumps(record))
     common = ["dataset", "build", "--out", str(copy), "--classes", *CLASSES, "--instances", str(INSTANCES),
               "--views", "4", "--render-size", "96", "72", "--crop", "32", "--fused-points", "1500",
@@ -167,6 +190,8 @@ def test_bad_input_is_refused(tmp_path):
         BuildConfig(views=0)
     with pytest.raises(FgDrakeError, match="'grasp_cloud' must be one of fused, views, got 'fuzed'"):
         BuildConfig(grasp_cloud="fuzed")
+    with pytest.raises(FgDrakeError, match="'pose' must be one of canonical, resting, got 'lying'"):
+        BuildConfig(pose="lying")
     start = time.perf_counter()
     with pytest.raises(FgDrakeError, match="no Ray cluster reachable"):
         check_reachable("127.0.0.1:9", timeout=1.0)

@@ -29,7 +29,7 @@ def _add_text_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _register_dataset(subparsers: argparse._SubParsersAction) -> None:
-    from fg_drake.learning.dataset_build import GRASP_CLOUDS, BuildConfig
+    from fg_drake.learning.dataset_build import GRASP_CLOUDS, POSES, BuildConfig
 
     defaults = BuildConfig()
     dataset = subparsers.add_parser("dataset", help="SimTaskGrasp dataset tools")
@@ -46,6 +46,8 @@ def _register_dataset(subparsers: argparse._SubParsersAction) -> None:
     build.add_argument("--partial-points", type=int, default=defaults.max_partial_points, help="per view")
     build.add_argument("--grasp-cloud", choices=GRASP_CLOUDS, default=defaults.grasp_cloud,
                        help="sample the grasps on the fused cloud, or on single views as a trial does")
+    build.add_argument("--pose", choices=POSES, default=defaults.pose,
+                       help="each instance upright as modelled, or in a resting pose drawn as a trial draws it")
     build.add_argument("--workers", type=int, default=2, help="parallel Ray workers (0: build in this process)")
     build.add_argument("--ray-address", default=None, help="HOST:PORT of a running Ray cluster to use instead")
     build.add_argument("--seed", type=int, default=defaults.seed, help="noise, sampler and split seed")
@@ -57,7 +59,7 @@ def _build_dataset(args: argparse.Namespace) -> int:
 
     config = BuildConfig(views=args.views, width=args.render_size[0], height=args.render_size[1], crop=args.crop,
                          max_fused_points=args.fused_points, max_partial_points=args.partial_points,
-                         grasp_cloud=args.grasp_cloud, seed=args.seed)
+                         grasp_cloud=args.grasp_cloud, pose=args.pose, seed=args.seed)
     jobs = catalog_jobs(args.classes, args.instances)
     report = build_dataset(args.out, jobs, config, args.workers, args.ray_address)
     times = list(report.built.values())

@@ -1,6 +1,9 @@
 """The SimTaskGrasp builder: render, fuse, sample and label every catalog instance into the on-disk format.
 
-Per instance (object frame O, metres, the object in its canonical resting pose on a table plane z_O = 0):
+Per instance (frame O, metres, the object resting on a table plane z_O = 0): with ``pose: canonical`` O is
+the object's own frame (upright as modelled); with ``pose: resting`` the object is first turned into one of its
+resting poses, drawn by their drop probabilities as a trial draws them (a mug on its side, a bowl upside down),
+and O is that pose's table frame.
 1. ``views`` RGB-D views from :func:`fg_drake.objects.render.render_views`; each depth image gets the D435
    stereo noise (:func:`fg_drake.perception.cloud.add_depth_noise`) and is back-projected into O. A view's
    cloud is its single-view ``partial`` cloud; its normals (local PCA) face that view's camera, so the union
@@ -26,7 +29,7 @@ from __future__ import annotations
 import json
 import time
 from collections.abc import Callable, Iterable
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -42,12 +45,14 @@ from fg_drake.learning.dataset_format import (
     write_index,
     write_shard,
 )
+from fg_drake.objects.model import AnnotatedObject
 from fg_drake.ray_cluster import check_reachable, init_ray
 from fg_drake.vocabulary import TASKS, slug
 
 BUILD_FILE = "build.json"
 TABLE_Z = 0.0  # the table plane in O: the object rests on it in its canonical pose
 GRASP_CLOUDS = ("fused", "views")  # where the dataset's grasps are sampled (BuildConfig.grasp_cloud)
+POSES = ("canonical", "resting")  # how each instance lies on the table (BuildConfig.pose)
 
 
 @dataclass(frozen=True)
@@ -64,6 +69,7 @@ class BuildConfig:
     grasps: int = 25
     grasp_cloud: str = "fused"  # fused: sample on the fused cloud | views: on single views, as a trial does
     grasp_min_elevation_deg: float = 60.0  # views mode: the views sampled (the trials' wrist camera: ~67 deg)
+    pose: str = "canonical"  # canonical: upright as modelled | resting: a resting pose drawn as a trial does
     seed: int = 0  # noise, sampler and subsampling draws (the catalog's own seed stays 0)
 
     def __post_init__(self) -> None:
@@ -72,9 +78,10 @@ class BuildConfig:
                 raise FgDrakeError(f"dataset build: '{name}' must be >= 1, got {getattr(self, name)}")
         if self.voxel <= 0:
             raise FgDrakeError(f"dataset build: 'voxel' must be > 0 m, got {self.voxel}")
-        if self.grasp_cloud not in GRASP_CLOUDS:
-            raise FgDrakeError(f"dataset build: 'grasp_cloud' must be one of {', '.join(GRASP_CLOUDS)}, "
-                               f"got {self.grasp_cloud!r}")
+        for name, allowed in (("grasp_cloud", GRASP_CLOUDS), ("pose", POSES)):
+            if getattr(self, name) not in allowed:
+                raise FgDrakeError(f"dataset build: '{name}' must be one of {', '.join(allowed)}, "
+                                   f"got {getattr(self, name)!r}")
 
 
 @dataclass(frozen=True)
@@ -109,6 +116,18 @@ def _rng(config: BuildConfig, job: Job, stream: int) -> np.random.Generator:
     from zlib import crc32
 
     return np.random.default_rng([config.seed, crc32(job.class_name.encode()), job.instance, stream])
+
+
+def _posed(obj: AnnotatedObject, config: BuildConfig, job: Job) -> AnnotatedObject:
+    """The instance as it lies on the table: upright, or in a resting pose drawn by drop probability."""
+    from fg_drake.objects.stable_poses import stable_poses
+
+    if config.pose == "canonical":
+        return obj
+    poses = stable_poses(obj)
+    weights = np.array([probability for _, probability in poses])
+    X_TO = poses[_rng(config, job, 2).choice(len(poses), p=weights / weights.sum())][0]
+    return replace(obj, parts={name: mesh.copy().apply_transform(X_TO) for name, mesh in obj.parts.items()})
 
 
 def _square_crop(rgb: np.ndarray, mask: np.ndarray, K: np.ndarray, size: int) -> tuple[np.ndarray, np.ndarray]:
@@ -199,7 +218,7 @@ def build_instance(job: Job, config: BuildConfig, tasks: tuple[str, ...] = TASKS
     from fg_drake.perception.cloud import Intrinsics, add_depth_noise, depth_to_cloud
     from fg_drake.perception.segmentation import estimate_normals
 
-    obj = generate(job.class_name, job.instance)
+    obj = _posed(generate(job.class_name, job.instance), config, job)
     noise, draws = _rng(config, job, 0), _rng(config, job, 1)
     partial, normals, crops, crop_K, poses = [], [], [], [], []
     for view in render_views(obj, config.views, config.width, config.height):
