@@ -31,6 +31,7 @@ import time
 from collections.abc import Callable, Iterable
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -45,12 +46,14 @@ from fg_drake.learning.dataset_format import (
     write_index,
     write_shard,
 )
-from fg_drake.objects.model import AnnotatedObject
 from fg_drake.ray_cluster import check_reachable, init_ray
 from fg_drake.vocabulary import TASKS, slug
 
+if TYPE_CHECKING:
+    from fg_drake.objects.model import AnnotatedObject
+
 BUILD_FILE = "build.json"
-TABLE_Z = 0.0  # the table plane in O: the object rests on it in its canonical pose
+TABLE_Z = 0.0  # the table plane in O: the object rests on it (upright or in its drawn resting pose)
 GRASP_CLOUDS = ("fused", "views")  # where the dataset's grasps are sampled (BuildConfig.grasp_cloud)
 POSES = ("canonical", "resting")  # how each instance lies on the table (BuildConfig.pose)
 
