@@ -20,6 +20,7 @@ from sklearn.metrics import average_precision_score
 from fg_drake.errors import FgDrakeError
 
 GROUPINGS: tuple[str, ...] = ("instance", "class", "task")
+METRICS: tuple[str, ...] = (*GROUPINGS, "top1")  # what pair_metrics returns: each grouping's mAP, top-1
 
 
 @dataclass(frozen=True)
@@ -83,6 +84,3 @@ def top1_rate(pairs: list[ScoredPair]) -> float:
 def pair_metrics(pairs: list[ScoredPair]) -> dict[str, float]:
     """Instance, class and task mAP and the top-1 rate, keyed as ``METRICS``."""
     return {**mean_ap(pairs), "top1": top1_rate(pairs)}
-
-
-METRICS: tuple[str, ...] = (*GROUPINGS, "top1")
