@@ -22,12 +22,12 @@ from fg_drake.trials.records import STAGES, TrialRecord, failure_mode, read_reco
 from fg_drake.trials.tog_config import RANKINGS, ranking_scores
 
 RECORDS_FILE = "trials.jsonl"
+RERANKINGS = (*RANKINGS, "stability")  # tog.ranking's choices and TAG's (the sampler's score alone)
+
+
 def _badness(record: TrialRecord) -> tuple[int, float]:
     stage = record.failed_stage
     return STAGES.index(stage) if stage in STAGES else len(STAGES), -float(record.details.get("top_score", 0.0))
-
-
-RERANKINGS = (*RANKINGS, "stability")  # tog.ranking's choices and TAG's (the sampler's score alone)
 
 
 def _ranking_census(entry: dict, record: TrialRecord) -> None:
