@@ -13,6 +13,7 @@ from fg_drake.learning.evaluator import (
     ABLATIONS,
     PRESETS,
     GraspPatch,
+    InCloudGeometry,
     config_from_dict,
     config_to_dict,
     count_parameters,
@@ -48,6 +49,18 @@ def test_object_encoding_reuse_equals_one_by_one(name):
         together = model.score_grasps(model.encode_object(objects), X_OG)
         apart = torch.stack([model(objects, X_OG[:, g]) for g in range(X_OG.shape[1])], dim=1)
     torch.testing.assert_close(together, apart, rtol=1e-4, atol=1e-5)
+
+
+def test_faithful_scores_in_chunks_of_clouds_as_in_one_pass(monkeypatch):
+    torch.manual_seed(2)
+    config = tiny_config("faithful")
+    model = foundationgrasp(config).eval()
+    objects, X_OG = random_inputs(config, 2, seed=5), random_grasps(2, 7, seed=6)
+    with torch.no_grad():
+        whole = model.score_grasps(model.encode_object(objects), X_OG)
+        monkeypatch.setattr(InCloudGeometry, "clouds_per_pass", 3)  # 14 clouds in 5 passes
+        chunked = model.score_grasps(model.encode_object(objects), X_OG)
+    torch.testing.assert_close(chunked, whole, rtol=1e-5, atol=1e-6)
 
 
 @pytest.mark.parametrize("ablation", sorted(ABLATIONS))

@@ -18,7 +18,8 @@ from fg_drake.paths import models_dir, scenarios_dir
 from fg_drake.scenario import Scenario, load_scenario
 from fg_drake.station.scene_objects import SceneObject
 from fg_drake.trials.pick import TrialSetup
-from fg_drake.trials.records import StageOutcome, TrialRecord, failure_mode, read_records
+from fg_drake.trials.records import REJECTED, StageOutcome, TrialRecord, failure_mode, read_records
+from fg_drake.trials.rejection import rejection_sweep
 from fg_drake.trials.report import failure_report, print_report, side_by_side
 from fg_drake.trials.tog import (
     _object_configs,
@@ -193,6 +194,37 @@ def test_compare_puts_methods_side_by_side(tmp_path, capsys):
         side_by_side([tmp_path / "tag", tmp_path / "missing"])
 
 
+def test_rejection_sweep_counts_what_each_threshold_keeps_and_rejects(tmp_path, capsys):
+    def trial(k: int, compatible: bool, rows: list, **details) -> TrialRecord:
+        result = record(k, None)
+        result.stages = {"grounding": StageOutcome(True), "perception": StageOutcome(True)}
+        result.details.update({"compatible": compatible, "candidates": len(rows), "ranked_candidates": rows, **details})
+        return result
+
+    records = [trial(0, True, [[0.6, 0.5, 1], [0.7, 0.1, 0]]),  # best 0.7 (older record: from its rows)
+               trial(1, True, [[0.3, 0.9, 0]], best_task_score=0.3),
+               trial(2, False, [[0.4, 0.5, 0]], best_task_score=0.4),
+               trial(3, False, []),  # nothing to score: never rejected
+               trial(4, True, [], candidates=3),  # an older record of a rejected trial: cannot say
+               record(5, "grounding", "no object segment above the table")]
+    sweep = rejection_sweep(records, [0.2, 0.5, 0.8])
+    assert (sweep.compatible, sweep.incompatible, sweep.left_out) == (2, 2, 1)
+    assert [(r.compatible_kept, r.compatible_first, r.incompatible_rejected) for r in sweep.rows] == [
+        (2, 1, 0), (1, 1, 1), (0, 0, 1)]
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "trials.jsonl").write_text("".join(r.to_json() + "\n" for r in records))
+    from fg_drake.trials.report_cli import register
+
+    parser = argparse.ArgumentParser()
+    register(parser.add_subparsers())
+    args = parser.parse_args(["rejection", str(run), "--threshold", "0.25", "--out", str(tmp_path / "sweep.json")])
+    assert args.func(args) == 0
+    assert "0.250 ←" in capsys.readouterr().out
+    saved = json.loads((tmp_path / "sweep.json").read_text())
+    assert {row["threshold"] for row in saved["rows"]} >= {0.25, 0.02, 0.5}
+
+
 def test_tog_resources_build_the_grounding_prototypes_of_the_pool_up_front(tmp_path):
     from fg_drake.perception.grounding import class_prototypes
 
@@ -232,6 +264,27 @@ def test_a_whole_tog_trial_in_physics(tmp_path):
     path.write_text(result.to_json() + "\n")
     (again,) = read_records(path)
     assert json.loads(again.to_json()) == json.loads(result.to_json())
+
+
+def test_a_rejected_trial_keeps_its_labelled_candidates_for_the_threshold_sweep(tmp_path):
+    """"Use the cup to <a task it is not used for>" at a threshold above every score: rejected, and the record
+    still holds the best task score and every candidate's ground-truth label, which `fg-drake rejection` reads."""
+    resources, _ = tiny_resources(tmp_path / "model")
+    scenario = Scenario()
+    scenario.source_path = str(tmp_path / "tog.yaml")
+    scenario.tog = TogConfig(setting="test", classes_from="list", classes=["cup"], reject_fraction=1.0,
+                             reject_threshold=0.999, segmentation="oracle", grounding="oracle", instance_ids=[8, 8])
+    setup = TrialSetup.create(scenario, tmp_path / "run" / "cache")
+    result = run_tog_trial(setup, 0, resources=resources)
+    assert not result.details["compatible"] and list(result.stages) == ["grounding", "perception"]
+    assert result.success and result.stages["perception"].reason == REJECTED
+    rows = result.details["ranked_candidates"]
+    assert len(rows) == result.details["candidates"] > 0
+    assert result.details["best_task_score"] == max(row[0] for row in rows) < 0.999
+    assert result.details["compatible_candidates"] == sum(row[2] for row in rows)
+    sweep = rejection_sweep([result], [0.0, 1.0])
+    assert (sweep.incompatible, sweep.left_out) == (1, 0)
+    assert [row.incompatible_rejected for row in sweep.rows[-2:]] == [0, 1]
 
 
 @pytest.mark.slow

@@ -425,6 +425,10 @@ class _Geometry(nn.Module):
 class InCloudGeometry(_Geometry):
     """Paper design: control points appended to the object cloud with a 0/1 feature; one pass per grasp."""
 
+    # Clouds per PointNet++ pass: validation scores 16 pairs x 25 grasps at once, and 400 full passes of the
+    # faithful sizes took more than 24 GB. Chunking changes no score (each cloud's pass is its own).
+    clouds_per_pass = 64
+
     def __init__(self, config: EvaluatorConfig) -> None:
         super().__init__(config, point_channels=1, pool_extra=0)
 
@@ -442,8 +446,13 @@ class InCloudGeometry(_Geometry):
         contexts = state["contexts"]
         if contexts is not None:
             contexts = [c.repeat_interleave(grasps, dim=0) for c in contexts]
-        centres, tokens = self.tokens(xyz, flags, contexts)
-        return self.head(self.pool(centres, tokens)).view(batch, grasps, -1)
+        features = []
+        for start in range(0, len(xyz), self.clouds_per_pass):
+            part = slice(start, start + self.clouds_per_pass)
+            context = None if contexts is None else [c[part] for c in contexts]
+            centres, tokens = self.tokens(xyz[part], flags[part], context)
+            features.append(self.head(self.pool(centres, tokens)))
+        return torch.cat(features).view(batch, grasps, -1)
 
 
 class GraspPatch(nn.Module):

@@ -1,5 +1,6 @@
 """`fg-drake report RUN_DIR`: failure modes by count and the worst cases of a finished (or partial) run;
-`fg-drake compare RUN_DIR...`: the stage tallies of several runs in one table."""
+`fg-drake compare RUN_DIR...`: the stage tallies of several runs in one table; `fg-drake rejection RUN_DIR...`: what
+other reject thresholds would have done in those runs' trials."""
 
 from __future__ import annotations
 
@@ -17,6 +18,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                          "`fg-drake run --method M`)")
     compare.add_argument("--out", type=Path, help="folder for the combined summary.json and summary.png")
     compare.set_defaults(func=_compare)
+    rejection = subparsers.add_parser("rejection", help="what other reject thresholds would have kept and rejected "
+                                      "in TOG runs' trials")
+    rejection.add_argument("run_dirs", type=Path, nargs="+", help="run folders of one checkpoint (e.g. held-out "
+                           "class and commonsense rejection)")
+    rejection.add_argument("--threshold", type=float, action="append", default=[],
+                           help="a threshold to add to the table and mark (repeatable; e.g. the calibrated one)")
+    rejection.add_argument("--out", type=Path, help="JSON file for the sweep")
+    rejection.set_defaults(func=_rejection)
 
 
 def _report(args: argparse.Namespace) -> int:
@@ -30,4 +39,11 @@ def _compare(args: argparse.Namespace) -> int:
     from fg_drake.trials.report import side_by_side
 
     side_by_side(args.run_dirs, args.out)
+    return 0
+
+
+def _rejection(args: argparse.Namespace) -> int:
+    from fg_drake.trials.rejection import print_rejection_sweep
+
+    print_rejection_sweep(args.run_dirs, args.threshold, args.out)
     return 0

@@ -33,7 +33,7 @@ from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.primitives import ConstantValueSource
 
 from fg_drake.errors import FgDrakeError, ScenarioError
-from fg_drake.grasping.ground_truth import label_grasp, labeler_for
+from fg_drake.grasping.ground_truth import GraspLabel, label_grasp, labeler_for
 from fg_drake.knowledge.templates import TEMPLATES, instruction
 from fg_drake.learning.baselines import KnownConcepts
 from fg_drake.objects.annotations import compatible_tasks, task_rule
@@ -323,7 +323,7 @@ class _Referee:
 
     def _perception(self, s: PlannerState) -> bool:
         """Grounding and perception, scored on the Planner's last view; True when both passed."""
-        sim, record, draw, truth = self._sim, self._record, self._draw, self._truth
+        record, draw, truth = self._record, self._draw, self._truth
         ranked = s.views[-1].ranked
         self.view = dc.replace(self.view, ranked=ranked)
         record.details.update(views=len(s.views), timings=dict(ranked.timings), candidates=len(ranked.candidates))
@@ -335,24 +335,32 @@ class _Referee:
         if not record.record("grounding", grounded, "" if grounded else reason, ranked.timings.get("grounding", 0.0)):
             return False
         self._owner = owner
+        label = self._census(ranked, owner) if ranked.candidates else None
         if not draw.compatible:
             why = REJECTED if ranked.reject else (
                 f"did not reject: a {draw.class_name} is not used to {draw.task}"
                 + (f" (best score {ranked.scores[0]:.2f})" if len(ranked.scores) else f" ({ranked.reason})"))
             record.record("perception", ranked.reject, why, seconds)
             return False
-        if ranked.reject or not ranked.candidates:
+        if ranked.reject or label is None:
             return record.record("perception", False, ranked.reason, seconds)
-        X_BW = sim.body_pose(owner).inverse()
-        labels = [label_grasp(self._by_name[owner].annotated, (X_BW @ RigidTransform(c.X_WG)).GetAsMatrix4(), c.width,
-                              draw.task) for c in ranked.candidates]
-        label = labels[0]
-        positive = [rank for rank, candidate_label in enumerate(labels, start=1) if candidate_label.positive]
-        record.details.update(top_score=round(float(ranked.scores[0]), 4), top_parts=sorted(label.touched_parts),
-                              compatible_candidates=len(positive), first_compatible_rank=positive[0] if positive else None,
-                              ranked_candidates=[[round(float(t), 4), round(float(c.score), 4), int(lab.positive)]
-                                                 for t, c, lab in zip(ranked.task_scores, ranked.candidates, labels)])
         return record.record("perception", label.positive, "" if label.positive else label.reason, seconds)
+
+    def _census(self, ranked: RankedGrasps, owner: str) -> GraspLabel:
+        """Label every ranked candidate by ground truth and record them with the best task score (the one the
+        reject threshold reads), rejected and incompatible trials included, so `fg-drake rejection` can tell
+        offline what another threshold would have kept; returns the top candidate's label."""
+        X_BW = self._sim.body_pose(owner).inverse()
+        labels = [label_grasp(self._by_name[owner].annotated, (X_BW @ RigidTransform(c.X_WG)).GetAsMatrix4(), c.width,
+                              self._draw.task) for c in ranked.candidates]
+        positive = [rank for rank, candidate_label in enumerate(labels, start=1) if candidate_label.positive]
+        self._record.details.update(
+            top_score=round(float(ranked.scores[0]), 4), best_task_score=round(float(ranked.task_scores.max()), 4),
+            top_parts=sorted(labels[0].touched_parts), compatible_candidates=len(positive),
+            first_compatible_rank=positive[0] if positive else None,
+            ranked_candidates=[[round(float(t), 4), round(float(c.score), 4), int(lab.positive)]
+                               for t, c, lab in zip(ranked.task_scores, ranked.candidates, labels)])
+        return labels[0]
 
     def _planning(self, s: PlannerState) -> bool:
         """The Planner's planning outcome as it is (no ground truth needed); True when a plan was found."""

@@ -1,0 +1,103 @@
+"""What other reject thresholds would have done in TOG trials already run, read from their records.
+
+A trial rejects its instruction when the best task score over the candidates is below ``tog.reject_threshold``.
+The ranking does not depend on the threshold, so the records answer for any threshold T, over the trials that
+passed grounding:
+
+- a compatible trial is kept when its best task score reaches T, and then passes perception when its top-ranked
+  candidate is task-compatible by ground truth (``ranked_candidates``' label);
+- an incompatible trial ("use the hammer to pour") passes when T rejects it. One with no candidate at all is
+  never rejected, as in the trials: the evaluator had nothing to score.
+
+The validation pairs `fg-drake calibrate` reads are dataset objects upright in their canonical pose; this reads
+the candidates the robot saw. Records written before ``best_task_score`` existed lack the labels of rejected
+trials; those trials are counted as left out.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+from rich.console import Console
+from rich.table import Table
+
+from fg_drake.learning.calibration import TABLE_THRESHOLDS
+from fg_drake.trials.records import TrialRecord
+from fg_drake.trials.report import run_records
+
+
+@dataclass
+class _Trial:
+    compatible: bool
+    best: float | None  # best task score; None: no candidate was scored
+    top_compatible: bool
+
+
+@dataclass
+class SweepRow:
+    threshold: float
+    compatible_kept: int
+    compatible_first: int  # kept, with a compatible grasp ranked first: the perception stage passes
+    incompatible_rejected: int
+
+
+@dataclass
+class RejectionSweep:
+    compatible: int
+    incompatible: int
+    left_out: int  # grounded trials whose records cannot say (older records of rejected trials)
+    rows: list[SweepRow]
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def _trial(record: TrialRecord) -> _Trial | None:
+    """The trial as the sweep needs it; None when its records cannot say (see the module docstring)."""
+    details = record.details
+    rows = details.get("ranked_candidates") or []
+    best = details.get("best_task_score", max((row[0] for row in rows), default=None))
+    if best is None and details.get("candidates", 0) > 0:
+        return None
+    return _Trial(bool(details.get("compatible", True)), best, bool(rows and rows[0][2]))
+
+
+def rejection_sweep(records: list[TrialRecord], thresholds: list[float]) -> RejectionSweep:
+    """Per threshold, over the grounded trials: compatible ones kept and passing perception, incompatible ones
+    rejected."""
+    grounded = [r for r in records if "perception" in r.stages]
+    trials = [t for t in map(_trial, grounded) if t is not None]
+    compatible = [t for t in trials if t.compatible]
+    incompatible = [t for t in trials if not t.compatible]
+    rows = []
+    for threshold in sorted(set(thresholds)):
+        kept = [t for t in compatible if t.best is not None and t.best >= threshold]
+        rows.append(SweepRow(threshold, len(kept), sum(t.top_compatible for t in kept),
+                             sum(t.best is not None and t.best < threshold for t in incompatible)))
+    return RejectionSweep(len(compatible), len(incompatible), len(grounded) - len(trials), rows)
+
+
+def print_rejection_sweep(run_dirs: list[Path], thresholds: list[float], out: Path | None = None,
+                          console: Console | None = None) -> RejectionSweep:
+    """Read the runs' records (one checkpoint's: a held-out run and its commonsense-rejection run, say), print the
+    sweep over ``thresholds`` and the calibration table's, and write it as JSON to ``out``."""
+    console = console or Console()
+    records = [record for run_dir in run_dirs for record in run_records(run_dir)]
+    sweep = rejection_sweep(records, [*TABLE_THRESHOLDS, *thresholds])
+    table = Table(title=f"reject threshold over {sweep.compatible} compatible and {sweep.incompatible} incompatible "
+                        f"grounded trials ({', '.join(str(d) for d in run_dirs)})")
+    for column in ("threshold", "compatible kept", "kept, compatible grasp first", "incompatible rejected"):
+        table.add_column(column, justify="right")
+    for row in sweep.rows:
+        mark = " ←" if row.threshold in thresholds else ""
+        table.add_row(f"{row.threshold:.3f}{mark}", f"{row.compatible_kept}", f"{row.compatible_first}",
+                      f"{row.incompatible_rejected}")
+    console.print(table)
+    if sweep.left_out:
+        console.print(f"  {sweep.left_out} grounded trials left out: their records predate best_task_score")
+    if out is not None:
+        Path(out).write_text(json.dumps(sweep.to_dict(), indent=1) + "\n")
+        console.print(f"sweep: {out}")
+    return sweep
