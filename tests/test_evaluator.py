@@ -63,6 +63,25 @@ def test_faithful_scores_in_chunks_of_clouds_as_in_one_pass(monkeypatch):
     torch.testing.assert_close(chunked, whole, rtol=1e-5, atol=1e-6)
 
 
+def test_faithful_training_recomputes_its_chunks_with_the_same_gradients(monkeypatch):
+    torch.manual_seed(3)
+    config = tiny_config("faithful")
+    model = foundationgrasp(config).eval()  # no dropout: both passes see the same network
+    objects, X_OG = random_inputs(config, 2, seed=7), random_grasps(2, 5, seed=8)
+
+    def gradients() -> list[torch.Tensor]:
+        model.zero_grad()
+        model.score_grasps(model.encode_object(objects), X_OG).sum().backward()
+        return [p.grad.clone() for p in model.parameters() if p.grad is not None]
+
+    whole = gradients()
+    monkeypatch.setattr(InCloudGeometry, "clouds_per_pass", 4)  # 10 clouds: three recomputed chunks
+    chunked = gradients()
+    assert len(chunked) == len(whole) > 0
+    for a, b in zip(chunked, whole):
+        torch.testing.assert_close(a, b, rtol=1e-4, atol=1e-6)
+
+
 @pytest.mark.parametrize("ablation", sorted(ABLATIONS))
 def test_ablation_switches_change_the_model(ablation):
     torch.manual_seed(0)

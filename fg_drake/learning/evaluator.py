@@ -34,6 +34,7 @@ from typing import Any
 import torch
 from torch import nn
 from torch.nn import functional as F
+from torch.utils.checkpoint import checkpoint
 
 from fg_drake.errors import FgDrakeError
 from fg_drake.grasping.gripper import control_points
@@ -425,9 +426,11 @@ class _Geometry(nn.Module):
 class InCloudGeometry(_Geometry):
     """Paper design: control points appended to the object cloud with a 0/1 feature; one pass per grasp."""
 
-    # Clouds per PointNet++ pass: validation scores 16 pairs x 25 grasps at once, and 400 full passes of the
-    # faithful sizes took more than 24 GB. Chunking changes no score (each cloud's pass is its own).
-    clouds_per_pass = 64
+    # Clouds per PointNet++ pass: validation scores 16 pairs x 25 grasps at once, and at the faithful sizes 100
+    # clouds' activations took more than 24 GB. Chunking changes no score (each cloud's pass is its own). With
+    # gradients on, each chunk's activations are recomputed in the backward pass instead of kept, so training on
+    # pairs (all of a pair's grasps per item) fits too.
+    clouds_per_pass = 16
 
     def __init__(self, config: EvaluatorConfig) -> None:
         super().__init__(config, point_channels=1, pool_extra=0)
@@ -446,13 +449,17 @@ class InCloudGeometry(_Geometry):
         contexts = state["contexts"]
         if contexts is not None:
             contexts = [c.repeat_interleave(grasps, dim=0) for c in contexts]
+        recompute = torch.is_grad_enabled() and len(xyz) > self.clouds_per_pass
         features = []
         for start in range(0, len(xyz), self.clouds_per_pass):
             part = slice(start, start + self.clouds_per_pass)
-            context = None if contexts is None else [c[part] for c in contexts]
-            centres, tokens = self.tokens(xyz[part], flags[part], context)
-            features.append(self.head(self.pool(centres, tokens)))
+            args = (xyz[part], flags[part], *([] if contexts is None else [c[part] for c in contexts]))
+            features.append(checkpoint(self._clouds, *args, use_reentrant=False) if recompute else self._clouds(*args))
         return torch.cat(features).view(batch, grasps, -1)
+
+    def _clouds(self, xyz: torch.Tensor, flags: torch.Tensor, *contexts: torch.Tensor) -> torch.Tensor:
+        centres, tokens = self.tokens(xyz, flags, list(contexts) or None)
+        return self.head(self.pool(centres, tokens))
 
 
 class GraspPatch(nn.Module):
