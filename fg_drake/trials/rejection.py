@@ -9,8 +9,8 @@ passed grounding:
 - an incompatible trial ("use the hammer to pour") passes when T rejects it. One with no candidate at all is
   never rejected, as in the trials: the evaluator had nothing to score.
 
-The validation pairs `fg-drake calibrate` reads are dataset objects upright in their canonical pose; this reads
-the candidates the robot saw. Records written before ``best_task_score`` existed lack the labels of rejected
+`fg-drake calibrate` reads the dataset's validation pairs (their build's poses and 25 grasps); this reads the
+candidates the robot saw. Records written before ``best_task_score`` existed lack the labels of rejected
 trials; those trials are counted as left out.
 """
 
