@@ -3,11 +3,18 @@ kept free of heavy imports and each child starts in well under a second."""
 
 import json
 import os
+import time
 from pathlib import Path
 
 
 def pid_of(item: int) -> tuple[int, int]:
     return item, os.getpid()
+
+
+def note_pid_and_sleep(path: str) -> None:
+    """Write this process's id to ``path``, then sleep: a trial that outlives a killed run."""
+    Path(path).write_text(str(os.getpid()))
+    time.sleep(60)
 
 
 def fail_on_two(item: int) -> int:

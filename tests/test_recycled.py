@@ -1,6 +1,10 @@
 """Long runs recycle their trial processes (pydrake leaks every station diagram) without changing any record."""
 
 import os
+import subprocess
+import sys
+import time
+from pathlib import Path
 
 import pytest
 from recycled_items import fail_on_two, pid_of, records_without_times
@@ -27,6 +31,35 @@ def test_a_failing_item_raises_after_the_finished_ones():
     with pytest.raises(ValueError, match="item 2 is bad"):
         seen.extend(map_in_fresh_processes(fail_on_two, range(5), per_process=10))  # appends item by item
     assert seen == [0, 1]
+
+
+def test_a_killed_run_leaves_no_trial_process_behind(tmp_path):
+    """SIGKILL the parent (no clean-up runs): its child, mid-item, exits on its own within seconds."""
+    note = tmp_path / "child.pid"
+    code = ("import sys; sys.path.insert(0, sys.argv[1]); from recycled_items import note_pid_and_sleep; "
+            "from fg_drake.trials.recycled import map_in_fresh_processes; "
+            "list(map_in_fresh_processes(note_pid_and_sleep, [sys.argv[2]], per_process=1))")
+    parent = subprocess.Popen([sys.executable, "-c", code, str(Path(__file__).parent), str(note)])
+    try:
+        deadline = time.monotonic() + 60
+        while not (note.is_file() and note.read_text()) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        child = int(note.read_text())
+    finally:
+        parent.kill()
+        parent.wait()
+    deadline = time.monotonic() + 10
+    while _alive(child) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not _alive(child), f"trial process {child} outlived its killed run"
+
+
+def _alive(pid: int) -> bool:
+    """Running, not gone or a zombie (an orphan's exit is reaped by whatever adopted it, maybe never here)."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except FileNotFoundError:
+        return False
 
 
 def test_recycled_trials_equal_in_process_ones(tmp_path):

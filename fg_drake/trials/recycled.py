@@ -8,6 +8,9 @@ ownership, drake #22515 / #24162), so a process grows by every trial's station (
 from __future__ import annotations
 
 import multiprocessing
+import os
+import threading
+import time
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor
 from typing import TypeVar
@@ -28,10 +31,23 @@ def map_in_fresh_processes(fn: Callable[[Item], Result], items: Iterable[Item], 
     items = list(items)
     context = multiprocessing.get_context("spawn")
     for start in range(0, len(items), per_process):
-        pool = ProcessPoolExecutor(max_workers=1, mp_context=context)
+        pool = ProcessPoolExecutor(max_workers=1, mp_context=context, initializer=_exit_with_parent,
+                                   initargs=(os.getpid(),))
         try:
             futures = [pool.submit(fn, item) for item in items[start:start + per_process]]
             for future in futures:
                 yield future.result()
         finally:
             pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _exit_with_parent(parent: int) -> None:
+    """Pool initializer: when the run is killed (SIGTERM or SIGKILL skip its clean-up), the child notices that it
+    was orphaned within a second and exits, instead of simulating its trial on for minutes."""
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(0.5)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="exit-with-parent", daemon=True).start()
