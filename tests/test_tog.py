@@ -148,6 +148,7 @@ def test_failure_report_counts_modes_and_orders_the_worst(tmp_path, capsys):
         r.details.update(compatible_candidates=0 if rank is None else 2, first_compatible_rank=rank)
     records[0].details.update(compatible_candidates=5, first_compatible_rank=1)
     records[3].details["ranked_candidates"] = [[0.9, 0.2, 0], [0.5, 0.9, 1], [0.1, 0.8, 0]]  # task, stability, truth
+    records[1].details.update(compatible=False, compatible_candidates=0, first_compatible_rank=None)  # not counted
     entry = failure_report(records)["settings"]["held_out_class/foundationgrasp"]
     assert entry["ranking"] == {"ranked first": 1, "ranked lower": 1, "none offered": 1}
     assert entry["rerank"] == {"task": 0, "stability": 1, "task_x_stability": 1}

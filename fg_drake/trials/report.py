@@ -34,9 +34,10 @@ def _ranking_census(entry: dict, record: TrialRecord) -> None:
     """Counts, over trials whose top grasp was judged, whether a task-compatible candidate was ranked first,
     lower, or offered at all: the ranker's misses against the sampler's; and, re-ranking the recorded candidates
     (task score, stability, ground truth) offline, how often each ranking would have put a compatible one first.
-    Records of older runs lack these."""
+    Incompatible trials ("use the hammer to pour") have no compatible grasp to find; records of older runs lack
+    the labels."""
     details = record.details
-    if "compatible_candidates" not in details:
+    if "compatible_candidates" not in details or not details.get("compatible", True):
         return
     rank = details["first_compatible_rank"]
     key = "none offered" if rank is None else "ranked first" if rank == 1 else "ranked lower"
