@@ -19,7 +19,7 @@ from learning_doubles import (
 from fg_drake.errors import FgDrakeError
 from fg_drake.learning.checkpoint import load_checkpoint
 from fg_drake.learning.dataset_format import read_index, read_shard, write_shard
-from fg_drake.learning.evaluate import evaluate_all, model_from_checkpoint, run_dir
+from fg_drake.learning.evaluate import evaluate_all, model_from_checkpoint, percent, run_dir
 from fg_drake.learning.samples import AugmentConfig
 from fg_drake.learning.splits import Split, check_split, items, load_split, make_splits
 from fg_drake.learning.text_features import TextFeatures
@@ -124,6 +124,8 @@ def test_checkpoint_rebuilds_the_model_and_evaluation_writes_tables(dataset, fea
         assert 0.0 <= entry["instance"]["top1"]["mean"] <= 1.0  # the robot's metric beside the paper's
     for name in ("results.json", "map.png", "pr_instance.png"):
         assert (tmp_path / "eval" / name).stat().st_size > 0
+    assert percent({"mean": 0.5, "std": 0.0, "folds": 1}) == "50.0"  # one fold: no spread to show
+    assert percent({"mean": 0.5, "std": 0.02, "folds": 4}) == "50.0±2.0"
 
 
 def test_learning_rate_schedule():

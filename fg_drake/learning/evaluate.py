@@ -178,7 +178,7 @@ def print_table(summary: dict[str, Any], settings: tuple[str, ...]) -> None:
     from rich.console import Console
     from rich.table import Table
 
-    table = Table(title="mAP (%) instance / class / task, and top-1 (%), mean ± std over folds")
+    table = Table(title="mAP (%) instance / class / task, and top-1 (%), mean ± std over folds (one fold: no ±)")
     table.add_column("method")
     for setting in settings:
         table.add_column(f"held-out {setting}")
@@ -189,11 +189,15 @@ def print_table(summary: dict[str, Any], settings: tuple[str, ...]) -> None:
             if entry is None:
                 cells.append("-")
                 continue
-            cell = " / ".join(f"{100 * entry[g]['mean']:.1f}±{100 * entry[g]['std']:.1f}" for g in GROUPINGS)
-            cell += f"\ntop-1 {100 * entry['top1']['mean']:.1f}±{100 * entry['top1']['std']:.1f}"
-            cells.append(cell)
+            cells.append(" / ".join(percent(entry[g]) for g in GROUPINGS) + f"\ntop-1 {percent(entry['top1'])}")
         table.add_row(label, *cells)
     Console().print(table)
+
+
+def percent(stat: dict[str, float]) -> str:
+    """A summary statistic in %: mean ± std over folds; one fold has no spread, and ±0.0 would claim one."""
+    text = f"{100 * stat['mean']:.1f}"
+    return text + (f"±{100 * stat['std']:.1f}" if stat["folds"] > 1 else "")
 
 
 def plot_map(summary: dict[str, Any], settings: tuple[str, ...], path: Path) -> None:
