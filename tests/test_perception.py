@@ -19,6 +19,8 @@ from fg_drake.perception.segmentation import (
     segment_objects,
 )
 
+TRIAL_EYE, TRIAL_TARGET = (0.30, 0.0, 0.55), (0.53, 0.0, 0.0)  # the TOG trials' observation pose (robot.observe_*)
+
 
 def plane_depth(intrinsics: Intrinsics, X_WC: np.ndarray, plane_z: float) -> np.ndarray:
     """Exact depth (z_C) of the horizontal plane z = plane_z for every pixel, inf where it is not ahead."""
@@ -144,3 +146,50 @@ def test_oracle_segments_follow_the_label_image(two_objects) -> None:
         assert segment.label == label and segment.normals.shape == segment.points.shape
     near = crop(cloud, [-0.1, -0.1, -0.01], [0.1, 0.1, 0.1])  # a little of the table
     assert set(oracle_segments(near, view.labels, view.camera_position)) == {0, 1, 2}
+
+
+def _segments_by_label(view: scenes.View, segments: list) -> list[dict[int, int]]:
+    """Per segment, how many of its pixels each rendered mesh holds."""
+    return [dict(zip(*np.unique(view.labels[s.pixels[:, 0], s.pixels[:, 1]], return_counts=True))) for s in segments]
+
+
+def test_a_handle_hidden_under_its_lying_mug_joins_the_body() -> None:
+    """A mug on its side rests on its handle's tip; from above, the body's bulge hides where the handle meets
+    it, so clustering alone returns the handle as an object of its own and the sampler never sees it."""
+    import trimesh
+
+    from fg_drake.objects import catalog
+    from fg_drake.objects.stable_poses import stable_poses
+
+    mug = catalog.generate("coffee mug", 9)
+    lying, _ = stable_poses(mug)[0]
+    X_WO = trimesh.transformations.rotation_matrix(np.pi / 2, [0, 0, 1]) @ lying
+    X_WO[:2, 3] += [0.54, 0.0]
+    parts = [mug.parts[name].copy().apply_transform(X_WO) for name in ("body", "handle")]
+    assert parts[1].bounds[0, 2] < 0.005 < parts[0].bounds[1, 2] - 0.05  # the handle lies low beside the body
+    view = scenes.render([scenes.table(), *parts], scenes.look_at(TRIAL_EYE, TRIAL_TARGET))
+    cloud = depth_to_cloud(view.depth, view.intrinsics, view.X_WC)
+    _, apart = segment_objects(cloud, view.camera_position, join=None)
+    assert [set(counts) for counts in _segments_by_label(view, apart)] == [{1}, {2}]
+    _, joined = segment_objects(cloud, view.camera_position)
+    assert len(joined) == 1
+    counts = _segments_by_label(view, joined)[0]
+    assert counts[1] == len(apart[0].points) and counts[2] == len(apart[1].points)
+    assert len(joined[0].normals) == len(joined[0].points) == len(joined[0].pixels)
+
+
+@pytest.mark.parametrize("front_height, behind, back_height, joined", [
+    (0.06, 0.0, 0.03, True),  # a low piece against its back, partly hidden, 3 cm from its seen top edge: one
+    (0.12, 0.04, 0.03, False),  # hidden behind a tall one but 10 cm from its seen top edge: two objects
+    (0.12, 0.01, 0.11, False),  # about as much of it seen as of the one in front: an object of its own
+])
+def test_only_small_pieces_hidden_close_behind_are_joined(front_height: float, behind: float, back_height: float,
+                                                          joined: bool) -> None:
+    front = scenes.box_on_table((0.04, 0.12, front_height), (0.50, 0.0))
+    back = scenes.box_on_table((0.04, 0.08, back_height), (0.54 + behind, 0.01))
+    view = scenes.render([scenes.table(), front, back], scenes.look_at(TRIAL_EYE, TRIAL_TARGET))
+    cloud = depth_to_cloud(view.depth, view.intrinsics, view.X_WC)
+    _, apart = segment_objects(cloud, view.camera_position, join=None)
+    assert [set(c) for c in _segments_by_label(view, apart)] == [{1}, {2}]
+    _, segments = segment_objects(cloud, view.camera_position)
+    assert [set(c) for c in _segments_by_label(view, segments)] == ([{1, 2}] if joined else [{1}, {2}])

@@ -1,5 +1,5 @@
-"""Object segments from a world point cloud: table-plane removal, Euclidean clustering, normals, and the
-oracle segmentation that reads the renderer's label image instead.
+"""Object segments from a world point cloud: table-plane removal, Euclidean clustering, joining the parts an
+object hides from itself, normals, and the oracle segmentation that reads the renderer's label image instead.
 
 Normals are oriented toward the camera, so on a single-view cloud they point out of the seen surface; the
 grasp sampler relies on that to take the closing axis as the inward normal.
@@ -109,6 +109,57 @@ def make_segment(
     return Segment(label, cloud.points, normals, cloud.pixels)
 
 
+@dataclass(frozen=True)
+class SelfOcclusionJoin:
+    """When a smaller cluster counts as a part of a larger one that hides its link (see ``join_self_occluded``).
+
+    A mug lying on its side rests on its handle's tip: seen from above, the body's bulge hides where the handle
+    meets it, so clustering returns the handle alone. The two clusters touch in the image (within
+    ``pixel_radius``) while in space the smaller one lies behind: at ``min_behind_share`` of the touching pixel
+    pairs it is at least ``min_step`` further from the camera. It is joined when it has at most ``max_share`` of
+    the larger one's points and comes within ``max_gap`` of it in space (a handle's reach; objects further
+    apart are two).
+    """
+
+    pixel_radius: float = 2.0
+    min_step: float = 0.01  # m
+    min_behind_share: float = 0.6
+    max_share: float = 0.3
+    max_gap: float = 0.06  # m
+
+
+def _hides(front: Segment, back: Segment, camera_position: np.ndarray, join: SelfOcclusionJoin) -> bool:
+    """True when ``front`` touches ``back`` in the image and is nearer the camera where they touch."""
+    pairs = cKDTree(front.pixels).query_ball_point(back.pixels, join.pixel_radius)
+    back_ids = np.repeat(np.arange(len(back.pixels)), [len(p) for p in pairs])
+    if len(back_ids) == 0:
+        return False
+    front_ids = np.concatenate([np.asarray(p, dtype=np.int64) for p in pairs])
+    behind = (np.linalg.norm(back.points[back_ids] - camera_position, axis=1)
+              - np.linalg.norm(front.points[front_ids] - camera_position, axis=1)) >= join.min_step
+    return bool(np.mean(behind) >= join.min_behind_share)
+
+
+def join_self_occluded(segments: list[Segment], camera_position: np.ndarray,
+                       join: SelfOcclusionJoin = SelfOcclusionJoin()) -> list[Segment]:
+    """Segments (largest first) with each part an object hides from itself joined to the rest of it, smallest
+    parts first, into the largest segment that hides it; the result is again largest first."""
+    camera_position = np.asarray(camera_position, dtype=float)
+    segments = list(segments)
+    for small in sorted(segments, key=lambda s: len(s.points)):
+        for large in segments:  # largest first
+            if large is small or len(small.points) > join.max_share * len(large.points):
+                continue
+            if cKDTree(large.points).query(small.points, distance_upper_bound=join.max_gap)[0].min() > join.max_gap:
+                continue
+            if _hides(large, small, camera_position, join):
+                joined = Segment(large.label, *(np.concatenate([getattr(large, k), getattr(small, k)])
+                                                for k in ("points", "normals", "pixels")))
+                segments = [joined if s is large else s for s in segments if s is not small]
+                break
+    return sorted(segments, key=lambda s: -len(s.points))
+
+
 def segment_objects(
     cloud: Cloud,
     camera_position: np.ndarray,
@@ -116,15 +167,17 @@ def segment_objects(
     eps: float = 0.01,
     min_segment_points: int = 50,
     seed: int = 0,
+    join: SelfOcclusionJoin | None = SelfOcclusionJoin(),
 ) -> tuple[np.ndarray, list[Segment]]:
-    """The table plane and the object segments above it, largest first (geometric segmentation)."""
+    """The table plane and the object segments above it, largest first (geometric segmentation); with ``join``,
+    the parts an object hides from itself are joined to it (``join_self_occluded``)."""
     plane = fit_table_plane(cloud.points, distance_threshold=table_clearance, seed=seed)
     objects = cloud.select(above_plane(cloud.points, plane, table_clearance))
     labels = cluster(objects.points, eps=eps)
     ids, counts = np.unique(labels[labels >= 0], return_counts=True)
     kept = [i for i, n in sorted(zip(ids, counts), key=lambda item: -item[1]) if n >= min_segment_points]
     segments = [make_segment(objects.select(labels == i), camera_position, k) for k, i in enumerate(kept)]
-    return plane, segments
+    return plane, segments if join is None else join_self_occluded(segments, camera_position, join)
 
 
 def oracle_segments(
