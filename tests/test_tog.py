@@ -257,6 +257,7 @@ def test_a_whole_tog_trial_in_physics(tmp_path):
     assert next(iter(result.stages)) == "grounding" and set(result.stages) <= {"grounding", "perception", "planning",
                                                                            "action"}
     assert result.details["distractors"] == ["saltshaker"]
+    assert isinstance(result.details["feasible"], bool) and result.details["feasible_tries"] >= 1
     assert set(result.details["timings"]) >= {"knowledge", "segmentation", "grounding"}
     if not result.success:
         assert result.stages[result.failed_stage].reason
@@ -279,6 +280,7 @@ def test_a_rejected_trial_keeps_its_labelled_candidates_for_the_threshold_sweep(
     result = run_tog_trial(setup, 0, resources=resources)
     assert not result.details["compatible"] and list(result.stages) == ["grounding", "perception"]
     assert result.success and result.stages["perception"].reason == REJECTED
+    assert "feasible" not in result.details  # no grasp of a cup is compatible with the task: nothing to search
     rows = result.details["ranked_candidates"]
     assert len(rows) == result.details["candidates"] > 0
     assert result.details["best_task_score"] == max(row[0] for row in rows) < 0.999

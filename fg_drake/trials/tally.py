@@ -11,17 +11,20 @@ from rich.table import Table
 
 from fg_drake.trials.records import STAGES, TrialRecord, failure_mode
 
+FEASIBILITY_KEYS = ("feasible", "feasible_success", "not_found", "not_found_success")
 LOG_WIDTH = 132  # characters: a table written to a log file keeps "setting/method" names and cells on one line
 
 
 def tally(records: list[TrialRecord]) -> dict:
     """Counts per setting: trials, passes per stage (a stage a trial never reached counts as not passed),
-    successes, and failure reasons by stage."""
+    successes, failure reasons by stage, and (where the trials searched for one) in how many a task-compatible
+    grasp exists by ground truth, with the successes among those and among the rest."""
     settings: dict[str, dict] = {}
     for record in records:
         entry = settings.setdefault(
             record.setting,
-            {"trials": 0, "passed": Counter(), "success": 0, "failures": Counter(), "wall_seconds": 0.0},
+            {"trials": 0, "passed": Counter(), "success": 0, "failures": Counter(), "wall_seconds": 0.0,
+             "feasibility": Counter()},
         )
         entry["trials"] += 1
         entry["wall_seconds"] += record.wall_seconds
@@ -29,6 +32,10 @@ def tally(records: list[TrialRecord]) -> dict:
             if outcome.passed:
                 entry["passed"][stage] += 1
         entry["success"] += int(record.success)
+        if "feasible" in record.details:
+            found = "feasible" if record.details["feasible"] else "not_found"
+            entry["feasibility"][found] += 1
+            entry["feasibility"][f"{found}_success"] += int(record.success)
         mode = failure_mode(record)
         if mode:
             entry["failures"][mode] += 1
@@ -44,6 +51,8 @@ def tally(records: list[TrialRecord]) -> dict:
             "mean_wall_seconds": entry["wall_seconds"] / n if n else 0.0,
             "failures": dict(entry["failures"].most_common()),
         }
+        if entry["feasibility"]:
+            summary[setting]["feasibility"] = {k: entry["feasibility"][k] for k in FEASIBILITY_KEYS}
     return summary
 
 
@@ -67,5 +76,11 @@ def print_tally(summary: dict, title: str, console: Console | None = None) -> No
         table.add_row(escape(setting), *cells, f"{entry['success']}/{n} ({100 * entry['success_rate']:.0f}%)")
     console.print(table)
     for setting, entry in summary.items():
+        if "feasibility" in entry:
+            f = entry["feasibility"]
+            console.print(f"[bold]{escape(setting)}[/bold]: a task-compatible grasp exists (ground truth) in "
+                          f"{f['feasible']} of {f['feasible'] + f['not_found']} compatible trials; success among them "
+                          f"{f['feasible_success']}/{f['feasible']}" + (f", among the rest {f['not_found_success']}"
+                                                                       if f["not_found_success"] else ""))
         if entry["failures"]:
             console.print(f"[bold]{escape(setting)}[/bold] failures: " + "; ".join(f"{escape(k)} ×{v}" for k, v in entry["failures"].items()))

@@ -14,6 +14,8 @@ monitor) scores four stages against ground truth as the Planner reaches them and
 - action: the object is lifted, held for ``trials.hold_seconds``, and the pads are still on the parts the
   task lets the hand hold.
 
+For a pair the class is used for, the referee also records whether any task-compatible grasp exists for the
+target as it lies (``feasible``, fg_drake.grasping.feasibility): the tally's bound on what any method could do.
 Failed trials leave a PNG of the wrist view with the chosen grasp in ``<run>/snapshots``.
 """
 
@@ -33,7 +35,8 @@ from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.primitives import ConstantValueSource
 
 from fg_drake.errors import FgDrakeError, ScenarioError
-from fg_drake.grasping.ground_truth import GraspLabel, label_grasp, labeler_for
+from fg_drake.grasping.feasibility import find_compatible_grasp
+from fg_drake.grasping.ground_truth import GraspLabel, TablePlane, label_grasp, labeler_for
 from fg_drake.knowledge.templates import TEMPLATES, instruction
 from fg_drake.learning.baselines import KnownConcepts
 from fg_drake.objects.annotations import compatible_tasks, task_rule
@@ -268,7 +271,8 @@ class _Referee:
     def __init__(self, sim: Sim, setup: TrialSetup, planner: Planner, draw: TrialDraw, objects: list[SceneObject],
                  truth: SceneTruth, record: TrialRecord) -> None:
         self._sim, self._setup, self._planner, self._draw = sim, setup, planner, draw
-        self._by_name, self._truth, self._record = {o.name: o for o in objects}, truth, record
+        self._objects, self._truth, self._record = objects, truth, record
+        self._by_name = {o.name: o for o in objects}
         self._last: PlannerState | None = None
         self._labels: list[np.ndarray] = []  # the label image of each view, rendered when the view was taken
         self.view: _View | None = None
@@ -332,6 +336,8 @@ class _Referee:
         owner = segment_owner(target, self._labels[-1], truth.label_to_object) if target else None
         grounded = owner is not None and self._by_name[owner].class_name == draw.class_name
         reason = ranked.reason if target is None else f"chose {owner or 'no object'} for a {draw.class_name}"
+        if draw.compatible:
+            self._feasibility()
         if not record.record("grounding", grounded, "" if grounded else reason, ranked.timings.get("grounding", 0.0)):
             return False
         self._owner = owner
@@ -345,6 +351,16 @@ class _Referee:
         if ranked.reject or label is None:
             return record.record("perception", False, ranked.reason, seconds)
         return record.record("perception", label.positive, "" if label.positive else label.reason, seconds)
+
+    def _feasibility(self) -> None:
+        """Record whether any task-compatible grasp exists for the target as it now lies (ground truth, whatever
+        the system perceived), so that a run tells the poses no method could grasp from its own misses."""
+        target = self._objects[0]  # the drawn target is placed first, so it is never left out
+        X_WO = self._sim.body_pose(target.name).GetAsMatrix4()
+        found = find_compatible_grasp(target.annotated, self._draw.task,
+                                      TablePlane.under(X_WO, self._setup.scenario.workspace.table_z),
+                                      np.random.default_rng([self._record.seed, self._record.trial]))
+        self._record.details.update(feasible=found.found, feasible_tries=found.tries)
 
     def _census(self, ranked: RankedGrasps, owner: str) -> GraspLabel:
         """Label every ranked candidate by ground truth and record them with the best task score (the one the
