@@ -152,6 +152,12 @@ def test_failure_report_counts_modes_and_orders_the_worst(tmp_path, capsys):
     entry = failure_report(records)["settings"]["held_out_class/foundationgrasp"]
     assert entry["ranking"] == {"ranked first": 1, "ranked lower": 1, "none offered": 1}
     assert entry["rerank"] == {"task": 0, "stability": 1, "task_x_stability": 1}
+    for r, feasible in zip(records, (True, False, True, True, True)):
+        r.details.update(feasible=feasible, candidates=3)
+    records[2].details["candidates"] = 0  # failed in the action: what it had at perception does not matter
+    entry = failure_report(records)["settings"]["held_out_class/foundationgrasp"]
+    assert entry["feasible"] == 4
+    assert entry["where_feasible"] == {"action": 1, "ranked lower": 1, "none compatible offered": 1}
     (tmp_path / "trials.jsonl").write_text("".join(r.to_json() + "\n" for r in records))
     from fg_drake.trials.report_cli import register
 
@@ -161,6 +167,7 @@ def test_failure_report_counts_modes_and_orders_the_worst(tmp_path, capsys):
     assert args.func(args) == 0
     printed = capsys.readouterr().out
     assert "object not lifted (rose # cm)" in printed and "ranked lower 1" in printed
+    assert "failed where a task-compatible grasp exists (ground truth): 3 of 4" in printed.replace("\n", " ")
     with pytest.raises(FgDrakeError, match="no trial records"):
         print_report(tmp_path / "missing")
 

@@ -49,15 +49,36 @@ def _ranking_census(entry: dict, record: TrialRecord) -> None:
             entry["rerank"][name] += int(rows[int(np.argmax(score)), 2])
 
 
+def _failure_kind(record: TrialRecord) -> str:
+    """What a failed trial lacked: its stage, and at perception whether the candidates were all below the reject
+    threshold, there were none, none was compatible, or a compatible one was ranked below the top."""
+    if record.failed_stage != "perception":
+        return record.failed_stage
+    details = record.details
+    if record.stages["perception"].reason.startswith("rejected"):
+        return "rejected"
+    if not details.get("candidates"):
+        return "no candidate"
+    if "compatible_candidates" not in details:
+        return "perception"
+    return "none compatible offered" if details["first_compatible_rank"] is None else "ranked lower"
+
+
 def failure_report(records: list[TrialRecord], worst: int = 10) -> dict:
-    """Failure modes by count per setting, where the first compatible candidate was ranked, and the ``worst``
-    failed trials (see the module docstring)."""
+    """Failure modes by count per setting, where the first compatible candidate was ranked, what the failed
+    trials lacked where a task-compatible grasp exists, and the ``worst`` failed trials (see the module
+    docstring)."""
     settings: dict[str, dict] = {}
     for record in records:
         entry = settings.setdefault(record.setting, {"trials": 0, "failed": 0, "modes": Counter(),
-                                                     "ranking": Counter(), "rerank": Counter()})
+                                                     "ranking": Counter(), "rerank": Counter(), "feasible": 0,
+                                                     "where_feasible": Counter()})
         entry["trials"] += 1
         _ranking_census(entry, record)
+        if record.details.get("feasible"):
+            entry["feasible"] += 1
+            if record.failed_stage is not None:
+                entry["where_feasible"][_failure_kind(record)] += 1
         mode = failure_mode(record)
         if mode is not None:
             entry["failed"] += 1
@@ -70,7 +91,8 @@ def failure_report(records: list[TrialRecord], worst: int = 10) -> dict:
     } for r in failed[:worst]]
     return {
         "settings": {k: {**v, "modes": dict(v["modes"].most_common()), "ranking": dict(v["ranking"]),
-                         "rerank": dict(v["rerank"])} for k, v in settings.items()},
+                         "rerank": dict(v["rerank"]), "where_feasible": dict(v["where_feasible"].most_common())}
+                     for k, v in settings.items()},
         "worst": cases,
     }
 
@@ -98,6 +120,10 @@ def print_report(run_dir: Path, worst: int = 10, console: Console | None = None)
             judged = sum(entry["ranking"].values())
             console.print(f"  first task-compatible candidate (ground truth), over the {judged} trials whose top grasp "
                           "was judged: " + ", ".join(f"{key} {count}" for key, count in sorted(entry["ranking"].items())))
+        if entry["feasible"]:
+            lost = entry["where_feasible"]
+            console.print(f"  failed where a task-compatible grasp exists (ground truth): {sum(lost.values())} of "
+                          f"{entry['feasible']}" + "".join(f", {kind} {count}" for kind, count in lost.items()))
         if entry["rerank"]:
             console.print("  the recorded candidates re-ranked offline, a compatible one first: "
                           + ", ".join(f"by {name} {entry['rerank'].get(name, 0)}" for name in RERANKINGS))
