@@ -22,6 +22,7 @@ from fg_drake.trials.records import REJECTED, StageOutcome, TrialRecord, failure
 from fg_drake.trials.rejection import rejection_sweep
 from fg_drake.trials.report import failure_report, print_report, side_by_side
 from fg_drake.trials.tog import (
+    HeldOut,
     _object_configs,
     class_pool,
     clutter_poses,
@@ -57,6 +58,20 @@ def test_pools_come_from_the_checkpoints_vocabulary():
     assert class_pool(TogConfig(classes_from="seen"), KNOWN) == ["hammer", "knife", "mug"]
     assert task_pool(TogConfig(tasks_from="seen"), KNOWN) == ["cut", "pound", "pour"]
     assert "scoop" in task_pool(TogConfig(tasks_from="held_out"), KNOWN)
+
+
+def test_test_and_validation_pools_are_the_parts_of_what_the_checkpoint_held_out():
+    classes = HeldOut("class", validation=("ladle", "whisk"), test=("spatula", "mug", "toaster"))
+    assert class_pool(TogConfig(classes_from="test"), KNOWN, classes) == ["mug", "spatula"]  # catalog order, in it
+    assert class_pool(TogConfig(classes_from="validation"), KNOWN, classes) == ["ladle", "whisk"]
+    tasks = HeldOut("task", validation=("stir",), test=("scoop", "pour"))
+    assert task_pool(TogConfig(tasks_from="test"), KNOWN, tasks) == ["pour", "scoop"]
+    with pytest.raises(FgDrakeError, match="tog.tasks_from: 'test' needs a checkpoint trained for the held-out task"):
+        task_pool(TogConfig(tasks_from="test"), KNOWN, classes)
+    with pytest.raises(FgDrakeError, match="tog.classes_from: 'validation' needs the checkpoint's record"):
+        class_pool(TogConfig(classes_from="validation"), KNOWN, None)
+    draw = draw_trial(TogConfig(classes_from="test", tasks_from="seen"), KNOWN, np.random.default_rng(0), classes)
+    assert draw.class_name == "mug" and draw.task == "pour"  # the only test class with a known task
 
 
 def test_draws_are_seeded_compatible_or_rejections():
@@ -342,3 +357,6 @@ def test_shipped_checkpoints_load_and_their_cards_name_what_they_never_saw(path)
     unseen = {name.strip() for name in names.replace("\n", " ").split(",")}
     known = KnownConcepts.from_dict(meta["known"])
     assert len(unseen) >= 5 and not unseen & set(known.classes if kind == "classes" else known.tasks)
+    held_out = HeldOut.from_meta(meta)  # what the held-out scenarios draw from: the card's test part
+    trained = set(known.classes if kind == "classes" else known.tasks)
+    assert set(held_out.test) == unseen and held_out.validation and not set(held_out.validation) & (unseen | trained)

@@ -128,6 +128,7 @@ class Trainer:
         self.config = config
         index = read_index(dataset)
         split = load_split(index, setting, fold)
+        self.held_out = {"val": list(split.val), "test": list(split.test)}
         self.store = ShardStore(index)
         train_pairs = items(split, index, "train")
         self.known = known_concepts(self.store, train_pairs)
@@ -156,7 +157,8 @@ class Trainer:
         return {
             "method": self.method, "label": self.label, "setting": self.setting, "fold": self.fold,
             "evaluator_config": config_to_dict(self.config), "train_config": self.train_config.to_dict(),
-            "known": self.known.to_dict(), "epoch": self.epoch, "best_metric": self.best_metric,
+            "known": self.known.to_dict(), "held_out": self.held_out, "epoch": self.epoch,
+            "best_metric": self.best_metric,
         }
 
     def _save(self, name: str) -> Path:

@@ -77,14 +77,41 @@ DROP_GAP = 0.005  # m above the top of the objects an overlapping one is dropped
 MAX_TRIAL_SECONDS = 120.0  # s of simulated time after the settle a trial may take before it counts as stuck
 
 
+@dc.dataclass(frozen=True)
+class HeldOut:
+    """What a checkpoint held out of training, by part: the units that chose its epoch and reject threshold
+    (``validation``) and those it was tested on (``test``): class names in the class setting, task names in the
+    task setting. Checkpoints trained before it was recorded have none."""
+
+    setting: str
+    validation: tuple[str, ...]
+    test: tuple[str, ...]
+
+    @staticmethod
+    def from_meta(meta: dict) -> HeldOut | None:
+        held_out = meta.get("held_out")
+        if held_out is None:
+            return None
+        return HeldOut(meta["setting"], tuple(held_out["val"]), tuple(held_out["test"]))
+
+    def part(self, source: str, setting: str, key: str) -> tuple[str, ...]:
+        """The units of part ``source`` ("test" or "validation"), which must be of ``setting``'s kind."""
+        if self.setting != setting:
+            raise FgDrakeError(f"tog.{key}_from: '{source}' needs a checkpoint trained for the held-out {setting} "
+                               f"setting; this one held out {self.setting}s")
+        return self.test if source == "test" else self.validation
+
+
 @dc.dataclass
 class TogResources:
-    """Per-process state of a TOG run: the scorer (None for TAG), what its checkpoint was trained on, CLIP."""
+    """Per-process state of a TOG run: the scorer (None for TAG), what its checkpoint was trained on and held
+    out, CLIP."""
 
     scorer: GraspScorer | None
     known: KnownConcepts | None
     clip: ClipFeatures | None = None
     checkpoint: Path | None = None
+    held_out: HeldOut | None = None
 
 
 @dc.dataclass(frozen=True)
@@ -122,6 +149,7 @@ def _resources(method: str, checkpoint: Path | None, text_cache: Path, clip_path
     from fg_drake.learning.text_features import TextFeatures
 
     known = KnownConcepts.from_dict(_checkpoint_meta(checkpoint)["known"]) if checkpoint else None
+    held_out = HeldOut.from_meta(_checkpoint_meta(checkpoint)) if checkpoint else None
     scorer = None
     if method != "tag":
         trained = _checkpoint_meta(checkpoint).get("method")
@@ -129,7 +157,7 @@ def _resources(method: str, checkpoint: Path | None, text_cache: Path, clip_path
             raise FgDrakeError(f"tog.checkpoint: {checkpoint} is a {trained} checkpoint, tog.method is {method}")
         scorer = TaskGraspScorer(checkpoint, TextFeatures(MiniLMEncoder(), EncodingCache(text_cache)), KnowledgeBase())
     clip = ClipFeatures(ClipEncoder(clip_path, model_name=clip_model or None)) if clip_path else None
-    return TogResources(scorer, known, clip, checkpoint)
+    return TogResources(scorer, known, clip, checkpoint, held_out)
 
 
 def reject_threshold(config: TogConfig, resources: TogResources) -> float:
@@ -156,34 +184,50 @@ def tog_resources(setup: TrialSetup) -> TogResources:
     reject_threshold(config, resources)  # a missing or stale calibration fails the run before any trial
     if config.grounding == "geometry":
         catalog = set(list_classes())
-        for name in class_pool(config, resources.known):
+        for name in class_pool(config, resources.known, resources.held_out):
             if name in catalog:  # a class without catalog geometry is a recorded grounding failure
                 class_prototypes(name)
     return resources
 
 
-def class_pool(config: TogConfig, known: KnownConcepts | None) -> list[str]:
-    """Target classes: the listed ones, or the catalog classes training did (seen) or did not (held_out) see."""
+def _split_part(source: str, held_out: HeldOut | None, setting: str, key: str) -> tuple[str, ...]:
+    if held_out is None:
+        raise FgDrakeError(f"tog.{key}_from: '{source}' needs the checkpoint's record of what it held out, and this "
+                           "checkpoint has none (trained before it was recorded): use held_out, or retrain")
+    return held_out.part(source, setting, key)
+
+
+def class_pool(config: TogConfig, known: KnownConcepts | None, held_out: HeldOut | None = None) -> list[str]:
+    """Target classes: the listed ones, the catalog classes training did (seen) or did not (held_out) see, or
+    the test or validation part of what a class-setting checkpoint held out."""
     if config.classes_from == "list":
         return list(config.classes)
+    if config.classes_from in ("test", "validation"):
+        part = set(_split_part(config.classes_from, held_out, "class", "classes"))
+        return [c for c in list_classes() if c in part]
     seen = set(known.classes)
     return [c for c in list_classes() if (c in seen) == (config.classes_from == "seen")]
 
 
-def task_pool(config: TogConfig, known: KnownConcepts | None) -> list[str]:
-    """Tasks: the listed ones, or the TaskGrasp tasks training did (seen) or did not (held_out) see."""
+def task_pool(config: TogConfig, known: KnownConcepts | None, held_out: HeldOut | None = None) -> list[str]:
+    """Tasks: the listed ones, the TaskGrasp tasks training did (seen) or did not (held_out) see, or the test or
+    validation part of what a task-setting checkpoint held out."""
     if config.tasks_from == "list":
         return list(config.tasks)
+    if config.tasks_from in ("test", "validation"):
+        part = set(_split_part(config.tasks_from, held_out, "task", "tasks"))
+        return [t for t in TASKS if t in part]
     seen = set(known.tasks)
     return [t for t in TASKS if (t in seen) == (config.tasks_from == "seen")]
 
 
-def draw_trial(config: TogConfig, known: KnownConcepts | None, rng: np.random.Generator) -> TrialDraw:
+def draw_trial(config: TogConfig, known: KnownConcepts | None, rng: np.random.Generator,
+               held_out: HeldOut | None = None) -> TrialDraw:
     """Class, instance, task, instruction template and distractors for one trial."""
-    tasks = task_pool(config, known)
+    tasks = task_pool(config, known, held_out)
     reject = bool(rng.random() < config.reject_fraction)
     options = {}
-    for name in class_pool(config, known):
+    for name in class_pool(config, known, held_out):
         usable = set(compatible_tasks(name))
         chosen = [t for t in tasks if (t not in usable) == reject]
         if chosen:
@@ -449,7 +493,7 @@ def run_tog_trial(setup: TrialSetup, index: int, meshcat: Meshcat | None = None,
     rng = np.random.default_rng([scenario.random_seed, index])
     record = TrialRecord(scenario=Path(scenario.source_path).name, seed=scenario.random_seed, trial=index,
                          setting=f"{config.setting}/{config.method}")
-    draw = draw_trial(config, resources.known, rng)
+    draw = draw_trial(config, resources.known, rng, resources.held_out)
     record.object_class, record.task, record.instruction = draw.class_name, draw.task, draw.instruction
     record.details.update(compatible=draw.compatible, distractors=[c for c, _ in draw.distractors])
     configs = _object_configs(draw, config)

@@ -3,7 +3,9 @@
 :class:`TogConfig` holds plain typed fields so that pydrake's yaml loads it (no ``from __future__ import
 annotations`` here: pydrake reads the field types at run time). Class and task pools either come from the list
 in the file or from the checkpoint's own record of what it was trained on (``known`` in its meta): "held_out"
-is what training never saw, "seen" what it did. :func:`check_tog_config` turns a wrong value into one
+is what training never saw, "seen" what it did; "test" and "validation" are the two parts of what it held out
+(``held_out`` in its meta), so that trials on the test part never meet what chose the checkpoint's epoch and
+threshold. :func:`check_tog_config` turns a wrong value into one
 FgDrakeError at load time.
 """
 
@@ -15,7 +17,7 @@ import numpy as np
 from fg_drake.errors import FgDrakeError
 
 METHODS = ("foundationgrasp", "graspgpt", "tag")
-POOL_SOURCES = ("list", "held_out", "seen")
+POOL_SOURCES = ("list", "held_out", "seen", "test", "validation")
 SEGMENTATIONS = ("geometric", "oracle")
 GROUNDINGS = ("geometry", "clip", "oracle")
 CLUTTER_LEVELS = ("light", "medium", "heavy")
@@ -35,9 +37,10 @@ class TogConfig:
     setting: str = "held_out_class"  # the tally row (records' ``setting``; the method is appended)
     method: str = "foundationgrasp"  # foundationgrasp | graspgpt (a checkpoint of that method) | tag
     checkpoint: str = "foundationgrasp_fast_class_fold0.pt"  # a file in models/checkpoints, or a path
-    classes_from: str = "held_out"  # list | held_out | seen (classes of the checkpoint's training)
+    classes_from: str = "held_out"  # list | held_out | seen (classes of the checkpoint's training) | test |
+    # validation (the parts of what a class-setting checkpoint held out: what it was tested on, what picked its epoch)
     classes: list[str] = dc.field(default_factory=list)  # target classes when classes_from is "list"
-    tasks_from: str = "seen"  # list | held_out | seen
+    tasks_from: str = "seen"  # list | held_out | seen | test | validation (of a task-setting checkpoint)
     tasks: list[str] = dc.field(default_factory=list)
     instance_ids: list[int] = dc.field(default_factory=lambda: [0, 7])  # target catalog ids, inclusive;
     # the dataset uses ids 0-7, so [8, 15] gives instances no training ever saw

@@ -13,7 +13,7 @@ trials:
   output_dir: runs/tog/clutter_heavy
 tog:
   setting: clutter_heavy
-  classes_from: held_out
+  classes_from: test
   tasks_from: seen
   clutter: heavy
   distractors: [5, 9]

@@ -13,7 +13,7 @@ trials:
   output_dir: runs/tog/clutter_light
 tog:
   setting: clutter_light
-  classes_from: held_out
+  classes_from: test
   tasks_from: seen
   clutter: light
   distractors: [2, 4]

@@ -12,7 +12,7 @@ trials:
   output_dir: runs/tog/clutter_medium
 tog:
   setting: clutter_medium
-  classes_from: held_out
+  classes_from: test
   tasks_from: seen
   clutter: medium
   distractors: [3, 6]

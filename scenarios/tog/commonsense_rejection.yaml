@@ -12,6 +12,6 @@ trials:
   output_dir: runs/tog/commonsense_rejection
 tog:
   setting: commonsense_rejection
-  classes_from: held_out
+  classes_from: test
   tasks_from: seen
   reject_fraction: 1.0

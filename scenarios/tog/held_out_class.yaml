@@ -1,6 +1,7 @@
 # Task-oriented grasping (FoundationGrasp, single-view wrist RGB-D). The `tog:` section is
 # fg_drake.trials.tog_config.TogConfig; every other key is the ordinary scenario's (docs/scenario.md).
-# Held-out class: object classes the checkpoint never saw in training (its class-setting test fold).
+# Held-out class: the test part of the classes the checkpoint held out (its class-setting test fold: never
+# trained on, and not the validation classes that chose its epoch and threshold).
 random_seed: 102
 # IK to 0.5 mm: at the default 3 mm, edge pinches of thin objects (knife, spoon) press the rounded half
 # of the handle and it squirts out (scenarios/thin_pick.yaml, docs/results.md).
@@ -11,5 +12,5 @@ trials:
   output_dir: runs/tog/held_out_class
 tog:
   setting: held_out_class
-  classes_from: held_out
+  classes_from: test
   tasks_from: seen

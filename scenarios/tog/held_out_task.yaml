@@ -1,6 +1,7 @@
 # Task-oriented grasping (FoundationGrasp, single-view wrist RGB-D). The `tog:` section is
 # fg_drake.trials.tog_config.TogConfig; every other key is the ordinary scenario's (docs/scenario.md).
-# Held-out task: tasks the checkpoint never saw in training, so it needs a task-setting checkpoint.
+# Held-out task: the test part of the tasks the checkpoint held out (never trained on, and not the validation
+# tasks that chose its epoch and threshold), so it needs a task-setting checkpoint.
 random_seed: 103
 # IK to 0.5 mm: at the default 3 mm, edge pinches of thin objects (knife, spoon) press the rounded half
 # of the handle and it squirts out (scenarios/thin_pick.yaml, docs/results.md).
@@ -13,4 +14,4 @@ tog:
   setting: held_out_task
   checkpoint: foundationgrasp_fast_task_fold0.pt
   classes_from: seen
-  tasks_from: held_out
+  tasks_from: test
