@@ -115,6 +115,8 @@ def test_checkpoint_rebuilds_the_model_and_evaluation_writes_tables(dataset, fea
         trainer(dataset, features, runs, method=method, train=replace(TRAIN, epochs=1)).run(progress=False)
     model, meta = model_from_checkpoint(run_dir(runs, "gcngrasp_ow", "instance", 0) / "best.pt")
     assert meta["method"] == "gcngrasp_ow" and not model.training
+    split = load_split(read_index(dataset), "instance", 0)  # what it held out, for the trials' test pools
+    assert meta["held_out"] == {"val": list(split.val), "test": list(split.test)} and split.test
     result = evaluate_all(dataset, runs, tmp_path / "eval", features, FixedKnowledge(), instruction,
                           settings=("instance",), folds=(0,))
     summary = result["summary"]
