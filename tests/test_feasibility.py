@@ -33,6 +33,20 @@ def test_an_upright_mug_has_a_grasp_for_each_task_and_the_one_found_is_positive(
     assert label.positive and label.touched_parts == {part}
 
 
+@pytest.mark.parametrize("class_name, instance, task", [
+    ("bottle", 5, "drink"),  # hollow: the ray across the body first leaves the wall, 2 mm in
+    ("slicer", 7, "slice"),  # a 12 mm handle lying flat: the pads have a window of a few millimetres
+])
+def test_hollow_bodies_and_flat_handles_lying_down_are_found_in_a_few_hundred_tries(class_name, instance, task):
+    obj = generate(class_name, instance)
+    lying, _ = stable_poses(obj)[0]
+    posed = _posed(obj, lying)
+    table = TablePlane.level(0.0)
+    found = find_compatible_grasp(posed, task, table, np.random.default_rng(0))
+    assert found.found and found.tries < 500
+    assert label_grasp(posed, found.X_OG, found.width, task, table).positive
+
+
 def test_a_table_above_the_object_leaves_no_grasp(mug) -> None:
     found = find_compatible_grasp(mug, "drink", TablePlane.level(0.2), np.random.default_rng(0), tries=500)
     assert not found.found and found.tries == 500 and found.X_OG is None

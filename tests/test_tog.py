@@ -280,6 +280,7 @@ def test_a_whole_tog_trial_in_physics(tmp_path):
                                                                            "action"}
     assert result.details["distractors"] == ["saltshaker"]
     assert isinstance(result.details["feasible"], bool) and result.details["feasible_tries"] >= 1
+    assert np.asarray(result.details["target_pose"]).shape == (3, 4)
     assert set(result.details["timings"]) >= {"knowledge", "segmentation", "grounding"}
     if not result.success:
         assert result.stages[result.failed_stage].reason

@@ -5,9 +5,9 @@ rests on its handle's tip, with the body's bulge over the loop, so "lift the mug
 
 Each try is an antipodal pair on the true mesh: from a surface sample of one of the rule's grasp parts, the
 closing axis is the inward normal turned at random (``AXIS_JITTER``), and a ray along it finds where it leaves
-the object; G is midway, the opening that distance plus a random clearance, and pairs wider than the stroke are
+the object (one of the exits, at random: across a container's wall or across its whole body); G is midway, the opening that distance plus a random clearance, and pairs wider than the stroke are
 dropped. The approach is perpendicular to the axis, within ``MAX_TILT_DEG`` of the most downward such
-direction, and G slides along it by up to half a pad. The ground-truth labeller closes each grasp with the
+direction, and G slides along it by up to half a pad, then back until the hand clears the table. The ground-truth labeller closes each grasp with the
 table there (``GraspLabeler.contact``) and applies the task's rule; the search stops at the first positive.
 It is geometric: whether the arm reaches the grasp, and what other objects are in the way, are not asked.
 """
@@ -21,7 +21,8 @@ import open3d as o3d
 import trimesh
 
 from fg_drake.grasping import gripper
-from fg_drake.grasping.ground_truth import TablePlane, labeler_for
+from fg_drake.grasping.collision import lowest_z
+from fg_drake.grasping.ground_truth import TABLE_CLEARANCE, TablePlane, labeler_for
 from fg_drake.objects.annotations import task_rule
 from fg_drake.objects.model import AnnotatedObject
 
@@ -29,6 +30,7 @@ SEARCH_TRIES = 10000  # a knife-edge case (a pitcher on its side, by the handle)
 AXIS_JITTER = 0.25  # size of the random turn of the closing axis off the inward normal (about 14 deg)
 MAX_TILT_DEG = 75.0  # approach within this of the most downward direction perpendicular to the closing axis
 CLEARANCE = (0.006, 0.03)  # m, opening beyond the pair's distance, uniform in this range
+MIN_RISE = 0.2  # a try is slid back off the table only when its approach descends at least this steeply
 
 
 @dataclass(frozen=True)
@@ -39,6 +41,20 @@ class Feasibility:
     tries: int
     X_OG: np.ndarray | None = None
     width: float = 0.0
+
+
+def _exits(hits: dict, limit: float, rng: np.random.Generator) -> np.ndarray:
+    """Per ray (starting just inside the surface), the distance to one of the points where it leaves the
+    object within ``limit``, drawn at random (inf where there is none): a hollow container's wall ends after a
+    few millimetres and its whole body on the far side, and both are pairs a hand may pinch."""
+    splits, t_hit = hits["ray_splits"].numpy(), hits["t_hit"].numpy().astype(float)
+    distance = np.full(len(splits) - 1, np.inf)
+    for ray in range(len(distance)):
+        exits = np.sort(t_hit[splits[ray]:splits[ray + 1]])[0::2]  # leave, enter, leave, ...
+        exits = exits[exits <= limit]
+        if len(exits):
+            distance[ray] = exits[rng.integers(len(exits))]
+    return distance
 
 
 def _tries(obj: AnnotatedObject, points: np.ndarray, normals: np.ndarray, down: np.ndarray,
@@ -52,8 +68,8 @@ def _tries(obj: AnnotatedObject, points: np.ndarray, normals: np.ndarray, down: 
     scene.add_triangles(o3d.core.Tensor(np.asarray(mesh.vertices, np.float32)),
                         o3d.core.Tensor(np.asarray(mesh.faces, np.uint32)))
     rays = np.hstack([points + 1e-4 * x, x]).astype(np.float32)
-    distance = scene.cast_rays(o3d.core.Tensor(rays))["t_hit"].numpy().astype(float)
-    keep = distance <= gripper.MAX_OPENING - CLEARANCE[0]
+    distance = _exits(scene.list_intersections(o3d.core.Tensor(rays)), gripper.MAX_OPENING - CLEARANCE[0], rng)
+    keep = np.isfinite(distance)
     points, x, distance, n = points[keep], x[keep], distance[keep], int(keep.sum())
     u = down - (x @ down)[:, None] * x
     flat = np.linalg.norm(u, axis=1) < 1e-6  # the closing axis is vertical: any perpendicular will do
@@ -65,7 +81,25 @@ def _tries(obj: AnnotatedObject, points: np.ndarray, normals: np.ndarray, down: 
     X_OG[:, :3, 0], X_OG[:, :3, 1], X_OG[:, :3, 2] = x, np.cross(z, x), z
     slide = rng.uniform(-0.5, 0.5, n) * gripper.PAD_LENGTH
     X_OG[:, :3, 3] = points + (distance / 2)[:, None] * x + slide[:, None] * z
-    return X_OG, np.minimum(distance + rng.uniform(*CLEARANCE, n), gripper.MAX_OPENING)
+    widths = np.minimum(distance + rng.uniform(*CLEARANCE, n), gripper.MAX_OPENING)
+    return X_OG, widths
+
+
+def _above_table(X_OG: np.ndarray, widths: np.ndarray, table: TablePlane) -> np.ndarray:
+    """Each try slid back along its approach, where that rises, until the hand clears the table: a flat handle
+    lying on the table leaves the pads a window of a few millimetres, which random slides seldom hit."""
+    up = table.up_O
+    side = np.cross(up, [1.0, 0.0, 0.0]) if abs(up[0]) < 0.9 else np.cross(up, [0.0, 1.0, 0.0])
+    side /= np.linalg.norm(side)
+    R_TO = np.stack([side, np.cross(up, side), up])  # a frame T whose z is the table's up
+    X_TG = X_OG.copy()
+    X_TG[:, :3, :] = R_TO @ X_OG[:, :3, :]
+    room = lowest_z(X_TG, widths) - (table.height + TABLE_CLEARANCE + 1e-4)
+    rise = -(X_OG[:, :3, 2] @ up)  # height gained per metre back along -z_G
+    back = np.where((room < 0) & (rise > MIN_RISE), -room / np.maximum(rise, MIN_RISE), 0.0)
+    raised = X_OG.copy()
+    raised[:, :3, 3] -= back[:, None] * X_OG[:, :3, 2]
+    return raised
 
 
 def find_compatible_grasp(obj: AnnotatedObject, task: str, table: TablePlane, rng: np.random.Generator,
@@ -80,6 +114,7 @@ def find_compatible_grasp(obj: AnnotatedObject, task: str, table: TablePlane, rn
     mesh = trimesh.util.concatenate(parts)
     points, faces = trimesh.sample.sample_surface(mesh, tries, seed=int(rng.integers(1 << 31)))
     X_OG, widths = _tries(obj, np.asarray(points), mesh.face_normals[faces], -table.up_O, rng)
+    X_OG = _above_table(X_OG, widths, table)
     labeler = labeler_for(obj)
     for k, (X, width) in enumerate(zip(X_OG, widths), start=1):
         if labeler.label(labeler.contact(X, float(width), table), task).positive:

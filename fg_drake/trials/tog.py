@@ -404,7 +404,8 @@ class _Referee:
         found = find_compatible_grasp(target.annotated, self._draw.task,
                                       TablePlane.under(X_WO, self._setup.scenario.workspace.table_z),
                                       np.random.default_rng([self._record.seed, self._record.trial]))
-        self._record.details.update(feasible=found.found, feasible_tries=found.tries)
+        self._record.details.update(feasible=found.found, feasible_tries=found.tries,
+                                    target_pose=np.round(X_WO[:3], 5).tolist())  # X_WO's top rows, to search again
 
     def _census(self, ranked: RankedGrasps, owner: str) -> GraspLabel:
         """Label every ranked candidate by ground truth and record them with the best task score (the one the
