@@ -1,15 +1,19 @@
 """Whether a task-compatible grasp exists at all for an object as it lies: a ground-truth search, independent of
-any sampler or evaluator, that tells the trials' poses no method could grasp for the task (a mug on its side
-rests on its handle's tip, with the body's bulge over the loop, so "lift the mug by the handle" has no grasp the
-2F-85 closes without hitting the body) from the method's own misses.
+any sampler or evaluator, that tells the trials' poses no method could grasp for the task from the method's own
+misses. A mug on its side rests on its handle's tip with the body's bulge over the loop: "lift the mug by the
+handle" then has no grasp the 2F-85 closes without hitting the body (none in 10,000 tries for mug 1, two for
+coffee mug 9), and a bowl upside down wider than the stroke has none at all.
 
 Each try is an antipodal pair on the true mesh: from a surface sample of one of the rule's grasp parts, the
 closing axis is the inward normal turned at random (``AXIS_JITTER``), and a ray along it finds where it leaves
-the object (one of the exits, at random: across a container's wall or across its whole body); G is midway, the opening that distance plus a random clearance, and pairs wider than the stroke are
-dropped. The approach is perpendicular to the axis, within ``MAX_TILT_DEG`` of the most downward such
-direction, and G slides along it by up to half a pad, then back until the hand clears the table. The ground-truth labeller closes each grasp with the
-table there (``GraspLabeler.contact``) and applies the task's rule; the search stops at the first positive.
-It is geometric: whether the arm reaches the grasp, and what other objects are in the way, are not asked.
+the object (one of the exits, at random: across a container's wall or across its whole body); G is midway, the
+opening that distance plus a random clearance, and pairs wider than the stroke are dropped. The approach is
+perpendicular to the axis, within ``MAX_TILT_DEG`` of the most downward such direction; G slides along it by
+up to half a pad, then back until the hand clears the table. The ground-truth labeller closes each grasp with
+the table there (``GraspLabeler.contact``) and applies the task's rule; the search stops at the first positive.
+So "found" means a positive rate of roughly 1 in ``SEARCH_TRIES`` or more (an upright mug's handle: 2 %, a
+flat handle lying down: 1-3 %, a pitcher on its side by the handle: 0.5 %). It is geometric: whether the arm
+reaches the grasp, and what other objects are in the way, are not asked.
 """
 
 from __future__ import annotations
@@ -26,7 +30,7 @@ from fg_drake.grasping.ground_truth import TABLE_CLEARANCE, TablePlane, labeler_
 from fg_drake.objects.annotations import task_rule
 from fg_drake.objects.model import AnnotatedObject
 
-SEARCH_TRIES = 10000  # a knife-edge case (a pitcher on its side, by the handle) is 1 positive in ~3000
+SEARCH_TRIES = 10000
 AXIS_JITTER = 0.25  # size of the random turn of the closing axis off the inward normal (about 14 deg)
 MAX_TILT_DEG = 75.0  # approach within this of the most downward direction perpendicular to the closing axis
 CLEARANCE = (0.006, 0.03)  # m, opening beyond the pair's distance, uniform in this range
