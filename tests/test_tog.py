@@ -263,6 +263,9 @@ def test_tog_resources_build_the_grounding_prototypes_of_the_pool_up_front(tmp_p
     class_prototypes.cache_clear()
     tog_resources(setup)
     assert class_prototypes.cache_info().currsize == 0
+    scenario.tog = dc.replace(scenario.tog, tasks_from="test")  # the default checkpoint held out classes
+    with pytest.raises(FgDrakeError, match="this one was trained for the held-out class setting"):
+        tog_resources(setup)  # before any trial
 
 
 def test_a_whole_tog_trial_in_physics(tmp_path):

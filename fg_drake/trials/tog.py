@@ -98,7 +98,7 @@ class HeldOut:
         """The units of part ``source`` ("test" or "validation"), which must be of ``setting``'s kind."""
         if self.setting != setting:
             raise FgDrakeError(f"tog.{key}_from: '{source}' needs a checkpoint trained for the held-out {setting} "
-                               f"setting; this one held out {self.setting}s")
+                               f"setting; this one was trained for the held-out {self.setting} setting")
         return self.test if source == "test" else self.validation
 
 
@@ -182,9 +182,11 @@ def tog_resources(setup: TrialSetup) -> TogResources:
     clip = config.clip_path if config.grounding == "clip" else ""
     resources = _resources(config.method, checkpoint, text_cache, clip, config.clip_model)
     reject_threshold(config, resources)  # a missing or stale calibration fails the run before any trial
+    classes = class_pool(config, resources.known, resources.held_out)  # so does a pool the checkpoint cannot give
+    task_pool(config, resources.known, resources.held_out)
     if config.grounding == "geometry":
         catalog = set(list_classes())
-        for name in class_pool(config, resources.known, resources.held_out):
+        for name in classes:
             if name in catalog:  # a class without catalog geometry is a recorded grounding failure
                 class_prototypes(name)
     return resources
