@@ -11,10 +11,12 @@ from pydrake.systems.sensors import CameraInfo
 from fg_drake.errors import FgDrakeError
 from fg_drake.perception.cloud import Cloud, Intrinsics, add_depth_noise, crop, depth_to_cloud
 from fg_drake.perception.segmentation import (
+    Segment,
     above_plane,
     cluster,
     estimate_normals,
     fit_table_plane,
+    join_self_occluded,
     oracle_segments,
     segment_objects,
 )
@@ -193,3 +195,17 @@ def test_only_small_pieces_hidden_close_behind_are_joined(front_height: float, b
     assert [set(c) for c in _segments_by_label(view, apart)] == [{1}, {2}]
     _, segments = segment_objects(cloud, view.camera_position)
     assert [set(c) for c in _segments_by_label(view, segments)] == ([{1, 2}] if joined else [{1}, {2}])
+
+
+def test_a_chain_of_hidden_parts_becomes_one_segment_with_every_point_once() -> None:
+    """C hides behind B and B behind A (each touching the next in the image, 2 cm further back): one object."""
+
+    def strip(rows: range, cols: int, depth: float, label: int) -> Segment:
+        pixels = np.array([(r, c) for r in rows for c in range(cols)])
+        points = np.column_stack([pixels[:, 1] * 0.001, pixels[:, 0] * 0.001, np.full(len(pixels), depth)])
+        return Segment(label, points, np.tile([0.0, 0.0, -1.0], (len(points), 1)), pixels)
+
+    a, b, c = strip(range(10), 100, 0.50, 0), strip(range(10, 12), 100, 0.52, 1), strip(range(12, 13), 50, 0.54, 2)
+    (joined,) = join_self_occluded([a, b, c], np.zeros(3))
+    assert joined.label == 0 and len(joined.points) == len(np.unique(joined.pixels, axis=0)) == 1250
+    assert len(join_self_occluded([a, c], np.zeros(3))) == 2  # c does not touch a in the image

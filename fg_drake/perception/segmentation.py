@@ -142,22 +142,30 @@ def _hides(front: Segment, back: Segment, camera_position: np.ndarray, join: Sel
 
 def join_self_occluded(segments: list[Segment], camera_position: np.ndarray,
                        join: SelfOcclusionJoin = SelfOcclusionJoin()) -> list[Segment]:
-    """Segments (largest first) with each part an object hides from itself joined to the rest of it, smallest
-    parts first, into the largest segment that hides it; the result is again largest first."""
+    """Segments (largest first) with each part an object hides from itself joined to the rest of it: every
+    segment goes to the largest one that hides it (always a larger one, so chains end), and each chain's
+    segments become one; the result is again largest first."""
     camera_position = np.asarray(camera_position, dtype=float)
-    segments = list(segments)
-    for small in sorted(segments, key=lambda s: len(s.points)):
-        for large in segments:  # largest first
-            if large is small or len(small.points) > join.max_share * len(large.points):
+    host: dict[int, int] = {}
+    for i, small in enumerate(segments):
+        for j, large in enumerate(segments):  # largest first
+            if j == i or len(small.points) > join.max_share * len(large.points):
                 continue
             if cKDTree(large.points).query(small.points, distance_upper_bound=join.max_gap)[0].min() > join.max_gap:
                 continue
             if _hides(large, small, camera_position, join):
-                joined = Segment(large.label, *(np.concatenate([getattr(large, k), getattr(small, k)])
-                                                for k in ("points", "normals", "pixels")))
-                segments = [joined if s is large else s for s in segments if s is not small]
+                host[i] = j
                 break
-    return sorted(segments, key=lambda s: -len(s.points))
+    groups: dict[int, list[int]] = {}
+    for i in range(len(segments)):
+        root = i
+        while root in host:
+            root = host[root]
+        groups.setdefault(root, []).append(i)
+    joined = [Segment(segments[root].label, *(np.concatenate([getattr(segments[k], name) for k in members])
+                                              for name in ("points", "normals", "pixels")))
+              for root, members in groups.items()]
+    return sorted(joined, key=lambda s: -len(s.points))
 
 
 def segment_objects(
