@@ -192,35 +192,34 @@ def tog_resources(setup: TrialSetup) -> TogResources:
     return resources
 
 
-def _split_part(source: str, held_out: HeldOut | None, setting: str, key: str) -> tuple[str, ...]:
-    if held_out is None:
-        raise FgDrakeError(f"tog.{key}_from: '{source}' needs the checkpoint's record of what it held out, and this "
-                           "checkpoint has none (trained before it was recorded): use held_out, or retrain")
-    return held_out.part(source, setting, key)
+def _pool(source: str, listed: list[str], universe: list[str], trained: tuple[str, ...] | None,
+          held_out: HeldOut | None, setting: str, key: str) -> list[str]:
+    """The ``listed`` names, or those of ``universe`` training did (seen) or did not (held_out) see, or the test
+    or validation part of what a checkpoint of ``setting`` held out; in ``universe`` order."""
+    if source == "list":
+        return list(listed)
+    if source in ("test", "validation"):
+        if held_out is None:
+            raise FgDrakeError(f"tog.{key}_from: '{source}' needs the checkpoint's record of what it held out, and "
+                               "this checkpoint has none (trained before it was recorded): use held_out, or retrain")
+        part = set(held_out.part(source, setting, key))
+        return [name for name in universe if name in part]
+    seen = set(trained)
+    return [name for name in universe if (name in seen) == (source == "seen")]
 
 
 def class_pool(config: TogConfig, known: KnownConcepts | None, held_out: HeldOut | None = None) -> list[str]:
     """Target classes: the listed ones, the catalog classes training did (seen) or did not (held_out) see, or
     the test or validation part of what a class-setting checkpoint held out."""
-    if config.classes_from == "list":
-        return list(config.classes)
-    if config.classes_from in ("test", "validation"):
-        part = set(_split_part(config.classes_from, held_out, "class", "classes"))
-        return [c for c in list_classes() if c in part]
-    seen = set(known.classes)
-    return [c for c in list_classes() if (c in seen) == (config.classes_from == "seen")]
+    return _pool(config.classes_from, config.classes, list_classes(), known.classes if known else None, held_out,
+                 "class", "classes")
 
 
 def task_pool(config: TogConfig, known: KnownConcepts | None, held_out: HeldOut | None = None) -> list[str]:
     """Tasks: the listed ones, the TaskGrasp tasks training did (seen) or did not (held_out) see, or the test or
     validation part of what a task-setting checkpoint held out."""
-    if config.tasks_from == "list":
-        return list(config.tasks)
-    if config.tasks_from in ("test", "validation"):
-        part = set(_split_part(config.tasks_from, held_out, "task", "tasks"))
-        return [t for t in TASKS if t in part]
-    seen = set(known.tasks)
-    return [t for t in TASKS if (t in seen) == (config.tasks_from == "seen")]
+    return _pool(config.tasks_from, config.tasks, list(TASKS), known.tasks if known else None, held_out, "task",
+                 "tasks")
 
 
 def draw_trial(config: TogConfig, known: KnownConcepts | None, rng: np.random.Generator,
