@@ -12,8 +12,11 @@ from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.sensors import ImageDepth32F, ImageLabel16I, ImageRgba8U
 from synthetic_scenes import render, table, wrist_camera
 
+from fg_drake.errors import FgDrakeError
 from fg_drake.grasping.gripper import MAX_OPENING, collision_boxes
 from fg_drake.grasping.sampler import AntipodalSampler
+from fg_drake.knowledge.affordance import AffordanceCheck, AffordanceScorer
+from fg_drake.knowledge.base import KnowledgeBase
 from fg_drake.objects.catalog import generate
 from fg_drake.objects.stable_poses import stable_poses
 from fg_drake.scenario import Scenario
@@ -44,7 +47,8 @@ def tiny_resources(folder: Path):
                       FixedKnowledge(), instruction)
     best = trainer.run(progress=False).best
     known = KnownConcepts.from_dict(load_checkpoint(best)["meta"]["known"])
-    return TogResources(TaskGraspScorer(best, features, FixedKnowledge()), known), best
+    affordance = AffordanceScorer(KnowledgeBase(), HashingEncoder())
+    return TogResources(TaskGraspScorer(best, features, FixedKnowledge()), known, affordance=affordance), best
 
 
 class HeightScorer:
@@ -59,6 +63,16 @@ class HeightScorer:
         assert rgb.shape == (side, side, 3) and points_O.shape[1] == 3
         assert abs(points_O.mean(axis=0)).max() < 1e-9  # O is at the segment's centroid
         return 1 / (1 + np.exp(-50 * X_OG[:, 2, 3])) - self.offset
+
+
+class TableAffordance:
+    """An affordance scorer double: the given (class, task) scores, 1 for every other pair."""
+
+    def __init__(self, scores: dict[tuple[str, str], float] | None = None) -> None:
+        self.scores = scores or {}
+
+    def score(self, class_name: str, task: str) -> float:
+        return self.scores.get((class_name, task), 1.0)
 
 
 def scene_meshes() -> list[trimesh.Trimesh]:
@@ -98,10 +112,12 @@ def scene_with_hand():
     return render(scene_meshes() + hand_meshes(IN_VIEW, MAX_OPENING), CAMERA)
 
 
-def make_system(scene, config: TogConfig, scorer, sampler=None, gripper_pose: RigidTransform = AWAY):
+def make_system(scene, config: TogConfig, scorer, sampler=None, gripper_pose: RigidTransform = AWAY,
+                affordance: AffordanceCheck | None = None):
     camera = Scenario().cameras["wrist"]
     truth = SceneTruth({1: "mug_0", 2: "bottle_1"}, {"mug_0": "mug", "bottle_1": "bottle"})
-    system = FoundationGraspSystem(camera, Scenario().workspace, sampler or AntipodalSampler(), scorer, config, truth)
+    system = FoundationGraspSystem(camera, Scenario().workspace, sampler or AntipodalSampler(), scorer, config, truth,
+                                   affordance=affordance or AffordanceCheck(TableAffordance(), 0.0))
     context = system.CreateDefaultContext()
     color, depth, label = ImageRgba8U(640, 480), ImageDepth32F(640, 480), ImageLabel16I(640, 480)
     color.mutable_data[:] = 128
@@ -152,10 +168,33 @@ def test_the_hand_in_view_is_cut_out_before_segmentation(scene, scene_with_hand)
 
 
 def test_every_score_below_threshold_rejects(scene):
-    system, context = make_system(scene, TogConfig(reject_threshold=0.5), HeightScorer(offset=0.9))
+    system, context = make_system(scene, TogConfig(rejection="score", reject_threshold=0.5), HeightScorer(offset=0.9))
     ranked = evaluate(system, context, "Use the mug to pound.")
     assert ranked.reject and ranked.reason.startswith("rejected: every score is below 0.5")
     assert system.GetOutputPort("reject").Eval(context) is True
+
+
+def test_the_knowledge_rule_rejects_the_pairs_whose_affordance_is_below_its_threshold(scene):
+    """High task scores do not save "use the mug to pound" when the knowledge says a mug is not for pounding; the
+    candidates are still ranked (the referee labels them), and the score rule would have kept the pair."""
+    check = AffordanceCheck(TableAffordance({("mug", "pound"): -1.5}), threshold=-0.4)
+    system, context = make_system(scene, TogConfig(), HeightScorer(), affordance=check)
+    ranked = evaluate(system, context, "Use the mug to pound.")
+    assert ranked.reject and ranked.candidates and ranked.affordance == -1.5
+    assert ranked.reason == "rejected: the knowledge does not use a mug to pound (affordance -1.50 below -0.40)"
+    assert system.GetOutputPort("reject").Eval(context) is True
+    kept = evaluate(system, context, "Use the mug to pour.")
+    assert not kept.reject and kept.affordance == 1.0 and kept.reason == ""
+    by_score = evaluate(*make_system(scene, TogConfig(rejection="score", reject_threshold=0.4), HeightScorer(),
+                                     affordance=check), "Use the mug to pound.")
+    assert not by_score.reject and by_score.affordance == -1.5  # recorded for the sweep, not acted on
+
+
+def test_the_knowledge_rule_needs_an_affordance_check(scene):
+    camera = Scenario().cameras["wrist"]
+    with pytest.raises(FgDrakeError, match="'knowledge' needs an affordance check"):
+        FoundationGraspSystem(camera, Scenario().workspace, AntipodalSampler(), HeightScorer(), TogConfig())
+    FoundationGraspSystem(camera, Scenario().workspace, AntipodalSampler(), None, TogConfig(method="tag"))  # TAG
 
 
 def test_task_x_stability_ranks_by_the_product_and_rejects_on_the_task_score(scene):
@@ -168,12 +207,12 @@ def test_task_x_stability_ranks_by_the_product_and_rejects_on_the_task_score(sce
     assert sorted(ranked.task_scores) == sorted(task_only.task_scores)  # the same grasps, scored the same
     assert not np.allclose(ranked.task_scores, task_only.task_scores)  # in another order
     between = (ranked.scores[0] + ranked.task_scores.max()) / 2  # above every product, below the best task score
-    config = TogConfig(ranking="task_x_stability", reject_threshold=float(between))
+    config = TogConfig(ranking="task_x_stability", rejection="score", reject_threshold=float(between))
     assert not evaluate(*make_system(scene, config, HeightScorer()), "Use the mug to pour.").reject
 
 
 def test_tag_ranks_by_the_sampler_score_and_never_rejects(scene):
-    system, context = make_system(scene, TogConfig(method="tag", reject_threshold=0.99), None)
+    system, context = make_system(scene, TogConfig(method="tag", rejection="score", reject_threshold=0.99), None)
     ranked = evaluate(system, context, "Use the bottle to open.")
     assert not ranked.reject and np.allclose(ranked.scores, [c.score for c in ranked.candidates])
 
@@ -197,6 +236,6 @@ def test_a_camera_that_sees_nothing(scene):
 
 def test_a_trained_checkpoint_scores_in_unit_range(scene, tmp_path):
     resources, _ = tiny_resources(tmp_path)
-    system, context = make_system(scene, TogConfig(reject_threshold=0.01), resources.scorer)
+    system, context = make_system(scene, TogConfig(rejection="score", reject_threshold=0.01), resources.scorer)
     ranked = evaluate(system, context, "Use the mug to pour.")
     assert ranked.candidates and np.all((ranked.scores >= 0) & (ranked.scores <= 1))

@@ -217,13 +217,16 @@ def test_compare_puts_methods_side_by_side(tmp_path, capsys):
         side_by_side([tmp_path / "tag", tmp_path / "missing"])
 
 
-def test_rejection_sweep_counts_what_each_threshold_keeps_and_rejects(tmp_path, capsys):
-    def trial(k: int, compatible: bool, rows: list, **details) -> TrialRecord:
-        result = record(k, None)
-        result.stages = {"grounding": StageOutcome(True), "perception": StageOutcome(True)}
-        result.details.update({"compatible": compatible, "candidates": len(rows), "ranked_candidates": rows, **details})
-        return result
+def judged_trial(k: int, compatible: bool, rows: list, **details) -> TrialRecord:
+    """A grounded trial's record with its labelled candidates ([task score, sampler score, positive])."""
+    result = record(k, None)
+    result.stages = {"grounding": StageOutcome(True), "perception": StageOutcome(True)}
+    result.details.update({"compatible": compatible, "candidates": len(rows), "ranked_candidates": rows, **details})
+    return result
 
+
+def test_rejection_sweep_counts_what_each_threshold_keeps_and_rejects(tmp_path, capsys):
+    trial = judged_trial
     records = [trial(0, True, [[0.6, 0.5, 1], [0.7, 0.1, 0]]),  # best 0.7 (older record: from its rows)
                trial(1, True, [[0.3, 0.9, 0]], best_task_score=0.3),
                trial(2, False, [[0.4, 0.5, 0]], best_task_score=0.4),
@@ -246,6 +249,23 @@ def test_rejection_sweep_counts_what_each_threshold_keeps_and_rejects(tmp_path, 
     assert "0.250 ←" in capsys.readouterr().out
     saved = json.loads((tmp_path / "sweep.json").read_text())
     assert {row["threshold"] for row in saved["rows"]} >= {0.25, 0.02, 0.5}
+
+
+def test_the_knowledge_rule_sweeps_over_the_recorded_affordance_scores():
+    """The knowledge rule rejects on the pair alone, so an incompatible trial without candidates is rejected too;
+    a record without an affordance score (TAG, or older) cannot say."""
+    trial = judged_trial
+    records = [trial(0, True, [[0.6, 0.5, 1]], affordance=0.8),
+               trial(1, True, [], affordance=-0.2),  # kept at -0.5, with nothing to pass perception on
+               trial(2, False, [[0.4, 0.5, 0]], affordance=-0.6),
+               trial(3, False, [], affordance=0.1),
+               trial(4, True, [[0.2, 0.3, 1]])]
+    sweep = rejection_sweep(records, [-0.5, 0.0, 0.5], rule="knowledge")
+    assert (sweep.compatible, sweep.incompatible, sweep.left_out) == (2, 2, 1)
+    assert [(r.compatible_kept, r.compatible_first, r.incompatible_rejected) for r in sweep.rows] == [
+        (2, 1, 1), (1, 1, 1), (1, 1, 2)]
+    with pytest.raises(FgDrakeError, match="rule 'oracle' is not one of"):
+        rejection_sweep(records, [0.0], rule="oracle")
 
 
 def test_tog_resources_build_the_grounding_prototypes_of_the_pool_up_front(tmp_path):
@@ -273,7 +293,7 @@ def test_a_whole_tog_trial_in_physics(tmp_path):
     scenario = Scenario()
     scenario.source_path = str(tmp_path / "tog.yaml")
     scenario.tog = TogConfig(setting="test", classes_from="list", classes=["mug"], tasks_from="list",
-                             tasks=["pour", "handover"], reject_threshold=0.01, distractors=[1, 1],
+                             tasks=["pour", "handover"], distractors=[1, 1],
                              distractor_classes=["saltshaker"], instance_ids=[8, 8])
     setup = TrialSetup.create(scenario, tmp_path / "run" / "cache")
     result = run_tog_trial(setup, 0, resources=resources)
@@ -285,6 +305,7 @@ def test_a_whole_tog_trial_in_physics(tmp_path):
     assert isinstance(result.details["feasible"], bool) and result.details["feasible_tries"] >= 1
     assert np.asarray(result.details["target_pose"]).shape == (3, 4)
     assert set(result.details["timings"]) >= {"knowledge", "segmentation", "grounding"}
+    assert isinstance(result.details["affordance"], float)  # the knowledge rejection's score of (mug, task)
     if not result.success:
         assert result.stages[result.failed_stage].reason
         assert (tmp_path / "run" / "snapshots" / "trial_0000.png").stat().st_size > 0
@@ -301,7 +322,7 @@ def test_a_rejected_trial_keeps_its_labelled_candidates_for_the_threshold_sweep(
     scenario = Scenario()
     scenario.source_path = str(tmp_path / "tog.yaml")
     scenario.tog = TogConfig(setting="test", classes_from="list", classes=["cup"], reject_fraction=1.0,
-                             reject_threshold=0.999, segmentation="oracle", grounding="oracle", instance_ids=[8, 8])
+                             rejection="score", reject_threshold=0.999, segmentation="oracle", grounding="oracle", instance_ids=[8, 8])
     setup = TrialSetup.create(scenario, tmp_path / "run" / "cache")
     result = run_tog_trial(setup, 0, resources=resources)
     assert not result.details["compatible"] and list(result.stages) == ["grounding", "perception"]

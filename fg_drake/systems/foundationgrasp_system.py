@@ -7,9 +7,11 @@ segment, collision-checked against the whole view) and evaluation (the Foundatio
 TAG's own sampler score). The grasps are ranked by ``config.ranking``: by default the task score times the
 sampler's stability score, which the evaluator does not predict well (a ``stability_prior`` evaluator reads
 that score too, and the product still ranks better in the held-out-class trials: docs/results.md); ``task``
-ranks by the task score alone, as the paper does. Every task score below ``config.reject_threshold`` is the
-paper's commonsense rejection (the trial fills that in from the checkpoint's calibration,
-fg_drake.learning.calibration).
+ranks by the task score alone, as the paper does. The commonsense rejection ("use the hammer to pour") follows
+``config.rejection``: ``knowledge`` rejects a (class, task) pair whose affordance score (the class's and the
+task's LLM answers compared, fg_drake.knowledge.affordance) is below its check's threshold; ``score`` is the
+paper's rule, every task score below ``config.reject_threshold`` (the trial fills that in from the checkpoint's
+calibration, fg_drake.learning.calibration).
 
 All of that lives in one Drake cache entry that depends on the input ports, so the three outputs (ranked
 grasps, best X_WG, reject flag) share one computation, and it reruns only when an input changes.
@@ -30,6 +32,7 @@ from pydrake.systems.sensors import CameraConfig, ImageDepth32F, ImageLabel16I, 
 from fg_drake.errors import FgDrakeError
 from fg_drake.grasping.candidates import GraspCandidate, stack_poses
 from fg_drake.grasping.sampler import AntipodalSampler
+from fg_drake.knowledge.affordance import AffordanceCheck
 from fg_drake.knowledge.templates import parse_instruction
 from fg_drake.perception.cloud import Intrinsics, crop, depth_to_cloud
 from fg_drake.perception.grounding import (
@@ -80,13 +83,15 @@ class SceneTruth:
 class RankedGrasps:
     """The system's main output. ``candidates`` are sorted by ``scores`` (best first); when there are none,
     or when ``reject`` is set, ``reason`` says why. ``task_scores`` (same order) are the scorer's alone: the
-    rejection and the Planner's lowest acceptable score read them, whatever ``scores`` ranks by."""
+    score rejection and the Planner's lowest acceptable score read them, whatever ``scores`` ranks by.
+    ``affordance`` is the (class, task) pair's affordance score when the system has a check (None otherwise)."""
 
     candidates: list[GraspCandidate] = field(default_factory=list)
     scores: np.ndarray = field(default_factory=lambda: np.zeros(0))
     task_scores: np.ndarray = field(default_factory=lambda: np.zeros(0))
     reject: bool = False
     reason: str = ""
+    affordance: float | None = None
     class_name: str = ""
     task: str = ""
     segments: list[Segment] = field(default_factory=list)
@@ -119,19 +124,24 @@ class FoundationGraspSystem(LeafSystem):
     wrist camera sees its own fingers. ``instruction`` (str). Outputs: ``ranked_grasps`` (RankedGrasps), ``X_WG``
     (the best grasp; identity when there is none) and ``reject`` (bool).
 
-    ``scorer`` is None for TAG (the sampler's score ranks the grasps and nothing is rejected).
+    ``scorer`` is None for TAG (the sampler's score ranks the grasps and nothing is rejected). ``affordance``
+    is the knowledge rejection's check, which ``config.rejection`` "knowledge" needs.
     """
 
     def __init__(self, camera: CameraConfig, workspace: WorkspaceConfig, sampler: AntipodalSampler,
                  scorer: GraspScorer | None, config: TogConfig, truth: SceneTruth | None = None,
-                 clip: ImageTextModel | None = None, seed: int = 0) -> None:
+                 clip: ImageTextModel | None = None, seed: int = 0, affordance: AffordanceCheck | None = None
+                 ) -> None:
         super().__init__()
         if "oracle" in (config.segmentation, config.grounding) and truth is None:
             raise FgDrakeError("oracle segmentation or grounding needs the scene's label truth")
+        if scorer is not None and config.rejection == "knowledge" and affordance is None:
+            raise FgDrakeError("tog.rejection 'knowledge' needs an affordance check (fg_drake.knowledge.affordance)")
         if config.grounding == "clip" and clip is None:
             raise FgDrakeError("grounding 'clip' needs a CLIP model (tog.clip_path)")
         self._camera, self._workspace, self._sampler, self._scorer = camera, workspace, sampler, scorer
         self._config, self._truth, self._clip, self._seed = config, truth, clip, seed
+        self._affordance = affordance
         self._intrinsics = Intrinsics.from_camera_info(intrinsics(camera))
         self._X_BC = camera.MakeCameras()[1].core().sensor_pose_in_camera_body()
         self._known_classes = tuple(dict.fromkeys([*CLASSES, *_catalog_classes()]))
@@ -176,10 +186,13 @@ class FoundationGraspSystem(LeafSystem):
         parsed = parse_instruction(instruction, self._known_classes, TASKS)
         result.class_name = parsed.obj or parsed.obj_text or ""
         result.task = parsed.task or parsed.task_text or ""
-        lap("knowledge")
         if not result.class_name or not result.task:
+            lap("knowledge")
             result.reason = f"instruction not understood: {parsed.reason}"
             return result
+        if self._affordance is not None:
+            result.affordance = round(self._affordance.score(result.class_name, result.task), 4)
+        lap("knowledge")
 
         X_WC = self.GetInputPort("camera_pose").Eval(context) @ self._X_BC
         depth = image_array(self.GetInputPort("depth").Eval(context))
@@ -216,6 +229,7 @@ class FoundationGraspSystem(LeafSystem):
         lap("sampling")
         if not candidates:
             result.reason = "the sampler found no collision-free antipodal grasp on the target"
+            self._judge(result)
             return result
 
         stability = np.array([c.score for c in candidates])
@@ -233,11 +247,23 @@ class FoundationGraspSystem(LeafSystem):
         result.candidates = [candidates[i] for i in order]
         result.scores, result.task_scores = scores[order], task_scores[order]
         lap("evaluation")
-        best_task = float(result.task_scores.max())
-        if self._scorer is not None and best_task < self._config.reject_threshold:
-            result.reject = True
-            result.reason = f"rejected: every score is below {self._config.reject_threshold} (best {best_task:.2f})"
+        self._judge(result)
         return result
+
+    def _judge(self, result: RankedGrasps) -> None:
+        """The commonsense rejection by ``config.rejection``, on the grounded target's scored candidates (the
+        knowledge rule also when there are none); TAG never rejects."""
+        if self._scorer is None:
+            return
+        if self._config.rejection == "knowledge":
+            threshold = self._affordance.threshold
+            if result.affordance < threshold:
+                result.reject = True
+                result.reason = (f"rejected: the knowledge does not use a {result.class_name} to {result.task} "
+                                 f"(affordance {result.affordance:.2f} below {threshold:.2f})")
+        elif len(result.task_scores) and (best := float(result.task_scores.max())) < self._config.reject_threshold:
+            result.reject = True
+            result.reason = f"rejected: every score is below {self._config.reject_threshold} (best {best:.2f})"
 
     def _ground(self, segments: list[Segment], rgb: np.ndarray, label_image: np.ndarray | None,
                 class_name: str) -> Grounding:

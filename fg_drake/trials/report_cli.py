@@ -1,11 +1,13 @@
 """`fg-drake report RUN_DIR`: failure modes by count and the worst cases of a finished (or partial) run;
 `fg-drake compare RUN_DIR...`: the stage tallies of several runs in one table; `fg-drake rejection RUN_DIR...`: what
-other reject thresholds would have done in those runs' trials."""
+other reject thresholds (of the score or the knowledge rule) would have done in those runs' trials."""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
+
+from fg_drake.trials.tog_config import REJECTIONS
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -24,6 +26,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                            "class and commonsense rejection)")
     rejection.add_argument("--threshold", type=float, action="append", default=[],
                            help="a threshold to add to the table and mark (repeatable; e.g. the calibrated one)")
+    rejection.add_argument("--rule", choices=REJECTIONS, default="score",
+                           help="the rejection rule to sweep: score (best task score) or knowledge (affordance score)")
     rejection.add_argument("--out", type=Path, help="JSON file for the sweep")
     rejection.set_defaults(func=_rejection)
 
@@ -45,5 +49,5 @@ def _compare(args: argparse.Namespace) -> int:
 def _rejection(args: argparse.Namespace) -> int:
     from fg_drake.trials.rejection import print_rejection_sweep
 
-    print_rejection_sweep(args.run_dirs, args.threshold, args.out)
+    print_rejection_sweep(args.run_dirs, args.threshold, args.out, rule=args.rule)
     return 0

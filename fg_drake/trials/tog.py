@@ -8,9 +8,9 @@ monitor) scores four stages against ground truth as the Planner reaches them and
 - grounding: the segment the system chose is an object of the named class (the label image says so);
 - perception: the top-ranked grasp is task-compatible by ground truth (fg_drake.grasping.ground_truth); for an
   object-task pair the class is not used for, a rejection is the correct answer ("rejected");
-- planning: a plan reaches one of the candidates the evaluator finds compatible (task score >= the reject
-  threshold: the scenario's, or the checkpoint's calibrated one), tried best first (by ``tog.ranking``), at most
-  ``planning.max_grasp_attempts``;
+- planning: a plan reaches one of the candidates, tried best first (by ``tog.ranking``), at most
+  ``planning.max_grasp_attempts``; with ``tog.rejection: score`` only those the evaluator finds compatible (task
+  score >= the reject threshold: the scenario's, or the checkpoint's calibrated one);
 - action: the object is lifted, held for ``trials.hold_seconds``, and the pads are still on the parts the
   task lets the hand hold.
 
@@ -37,6 +37,7 @@ from pydrake.systems.primitives import ConstantValueSource
 from fg_drake.errors import FgDrakeError, ScenarioError
 from fg_drake.grasping.feasibility import find_compatible_grasp
 from fg_drake.grasping.ground_truth import GraspLabel, TablePlane, label_grasp, labeler_for
+from fg_drake.knowledge.affordance import AffordanceCheck, AffordanceScorer, calibrated_check
 from fg_drake.knowledge.templates import TEMPLATES, instruction
 from fg_drake.learning.baselines import KnownConcepts
 from fg_drake.objects.annotations import compatible_tasks, task_rule
@@ -105,13 +106,14 @@ class HeldOut:
 @dc.dataclass
 class TogResources:
     """Per-process state of a TOG run: the scorer (None for TAG), what its checkpoint was trained on and held
-    out, CLIP."""
+    out, CLIP, and the affordance scorer of the knowledge rejection (with the scorer)."""
 
     scorer: GraspScorer | None
     known: KnownConcepts | None
     clip: ClipFeatures | None = None
     checkpoint: Path | None = None
     held_out: HeldOut | None = None
+    affordance: AffordanceScorer | None = None
 
 
 @dc.dataclass(frozen=True)
@@ -150,14 +152,16 @@ def _resources(method: str, checkpoint: Path | None, text_cache: Path, clip_path
 
     known = KnownConcepts.from_dict(_checkpoint_meta(checkpoint)["known"]) if checkpoint else None
     held_out = HeldOut.from_meta(_checkpoint_meta(checkpoint)) if checkpoint else None
-    scorer = None
+    scorer = affordance = None
     if method != "tag":
         trained = _checkpoint_meta(checkpoint).get("method")
         if trained != method:
             raise FgDrakeError(f"tog.checkpoint: {checkpoint} is a {trained} checkpoint, tog.method is {method}")
-        scorer = TaskGraspScorer(checkpoint, TextFeatures(MiniLMEncoder(), EncodingCache(text_cache)), KnowledgeBase())
+        encoder, cache, knowledge = MiniLMEncoder(), EncodingCache(text_cache), KnowledgeBase()
+        scorer = TaskGraspScorer(checkpoint, TextFeatures(encoder, cache), knowledge)
+        affordance = AffordanceScorer(knowledge, encoder, cache)
     clip = ClipFeatures(ClipEncoder(clip_path, model_name=clip_model or None)) if clip_path else None
-    return TogResources(scorer, known, clip, checkpoint, held_out)
+    return TogResources(scorer, known, clip, checkpoint, held_out, affordance)
 
 
 def reject_threshold(config: TogConfig, resources: TogResources) -> float:
@@ -171,6 +175,22 @@ def reject_threshold(config: TogConfig, resources: TogResources) -> float:
     return calibrated_threshold(resources.checkpoint)
 
 
+def affordance_check(config: TogConfig, resources: TogResources) -> AffordanceCheck | None:
+    """The knowledge rejection's check, its threshold set on the checkpoint's compatible training pairs; None
+    for the score rule and for TAG."""
+    if resources.scorer is None or config.rejection != "knowledge":
+        return None
+    if resources.known is None:
+        raise FgDrakeError(f"tog.rejection: 'knowledge' needs the checkpoint's record of its training pairs, "
+                           f"which {resources.checkpoint} lacks (use rejection: score)")
+    return _calibrated_check(resources.affordance, resources.known.pairs, config.knowledge_keep)
+
+
+@lru_cache(maxsize=4)
+def _calibrated_check(scorer: AffordanceScorer, pairs: tuple[tuple[str, str], ...], keep: float) -> AffordanceCheck:
+    return calibrated_check(scorer, pairs, keep)
+
+
 def tog_resources(setup: TrialSetup) -> TogResources:
     """The run's scorer, training vocabulary and CLIP model, loaded once per process; with geometric grounding,
     the shape prototypes of every class the run may name are built now, so that a trial's perception time is
@@ -181,7 +201,10 @@ def tog_resources(setup: TrialSetup) -> TogResources:
     text_cache = Path(config.text_cache).expanduser() if config.text_cache else user_cache_dir() / "text"
     clip = config.clip_path if config.grounding == "clip" else ""
     resources = _resources(config.method, checkpoint, text_cache, clip, config.clip_model)
-    reject_threshold(config, resources)  # a missing or stale calibration fails the run before any trial
+    if config.rejection == "score":
+        reject_threshold(config, resources)  # a missing or stale calibration fails the run before any trial
+    else:
+        affordance_check(config, resources)  # the threshold is set once, before the first trial's timings
     classes = class_pool(config, resources.known, resources.held_out)  # so does a pool the checkpoint cannot give
     task_pool(config, resources.known, resources.held_out)
     if config.grounding == "geometry":
@@ -375,7 +398,8 @@ class _Referee:
         record, draw, truth = self._record, self._draw, self._truth
         ranked = s.views[-1].ranked
         self.view = dc.replace(self.view, ranked=ranked)
-        record.details.update(views=len(s.views), timings=dict(ranked.timings), candidates=len(ranked.candidates))
+        record.details.update(views=len(s.views), timings=dict(ranked.timings), candidates=len(ranked.candidates),
+                              affordance=ranked.affordance)
         seconds = sum(ranked.timings.values())
         target = ranked.target
         owner = segment_owner(target, self._labels[-1], truth.label_to_object) if target else None
@@ -457,14 +481,15 @@ def _make_commands(setup: TrialSetup, objects: list[SceneObject], draw: TrialDra
                    seed: int) -> CommandMaker:
     """Wire FoundationGraspSystem (wrist images + the instruction) into a Planner that commands the station."""
     scenario, config = setup.scenario, tog_config(setup)
-    threshold = reject_threshold(config, resources)
+    check = affordance_check(config, resources)
+    threshold = reject_threshold(config, resources) if check is None else -np.inf
     config = dc.replace(config, reject_threshold=max(threshold, 0.0))
 
     def make(builder: DiagramBuilder, station: Station) -> Planner:
         truth = _scene_truth(station, objects)
         system = builder.AddNamedSystem("foundationgrasp", FoundationGraspSystem(
             scenario.cameras["wrist"], scenario.workspace, setup.sampler, resources.scorer, config, truth,
-            resources.clip, seed=seed))
+            resources.clip, seed=seed, affordance=check))
         for port in ("color", "depth", "label", "pose"):
             builder.Connect(station.diagram.GetOutputPort(f"wrist.{port}"),
                             system.GetInputPort("camera_pose" if port == "pose" else port))

@@ -22,6 +22,7 @@ SEGMENTATIONS = ("geometric", "oracle")
 GROUNDINGS = ("geometry", "clip", "oracle")
 CLUTTER_LEVELS = ("light", "medium", "heavy")
 RANKINGS = ("task", "task_x_stability")
+REJECTIONS = ("knowledge", "score")
 CHECKPOINT_DIR = "checkpoints"  # under models/: where a bare checkpoint file name is looked up
 
 
@@ -45,10 +46,14 @@ class TogConfig:
     instance_ids: list[int] = dc.field(default_factory=lambda: [0, 7])  # target catalog ids, inclusive;
     # the dataset uses ids 0-7, so [8, 15] gives instances no training ever saw
     reject_fraction: float = 0.0  # share of trials that pair the object with a task it is not used for
-    reject_threshold: float = 0.0  # every task score below it: the commonsense rejection; 0: the threshold
+    rejection: str = "knowledge"  # the commonsense rejection: knowledge (the class's and the task's LLM answers
+    # disagree: fg_drake.knowledge.affordance) | score (every task score below reject_threshold: the paper's)
+    knowledge_keep: float = 0.9  # rejection knowledge: its threshold keeps this share of the checkpoint's
+    # compatible training pairs
+    reject_threshold: float = 0.0  # rejection score: every task score below it rejects; 0: the threshold
     # `fg-drake calibrate` chose for the checkpoint (its <name>.calibration.json)
     ranking: str = "task_x_stability"  # the task score times the sampler's stability score | task: the task
-    # score alone (the paper); rejection reads the task score either way (TAG always ranks by the sampler's)
+    # score alone (the paper); the score rejection reads the task score either way (TAG ranks by the sampler's)
     segmentation: str = "geometric"  # geometric (table plane + clustering) | oracle (label image)
     grounding: str = "geometry"  # geometry (catalog shape prototypes) | clip | oracle (label image)
     clip_path: str = ""  # local CLIP weights (folder or open_clip file) for grounding: clip
@@ -107,6 +112,10 @@ def check_tog_config(config: TogConfig, where: str = "tog") -> None:
         raise FgDrakeError(f"{where}.reject_fraction: must be in [0, 1], got {config.reject_fraction}")
     if config.ranking not in RANKINGS:
         raise FgDrakeError(f"{where}.ranking: '{config.ranking}' is not one of {', '.join(RANKINGS)}")
+    if config.rejection not in REJECTIONS:
+        raise FgDrakeError(f"{where}.rejection: '{config.rejection}' is not one of {', '.join(REJECTIONS)}")
+    if not 0.0 < config.knowledge_keep <= 1.0:
+        raise FgDrakeError(f"{where}.knowledge_keep: must be in (0, 1], got {config.knowledge_keep}")
     if not 0.0 <= config.reject_threshold < 1.0:
         raise FgDrakeError(f"{where}.reject_threshold: must be in [0, 1), got {config.reject_threshold}")
     if config.grounding == "clip" and not config.clip_path:

@@ -1,0 +1,17 @@
+# Task-oriented grasping (FoundationGrasp, single-view wrist RGB-D). The `tog:` section is
+# fg_drake.trials.tog_config.TogConfig; every other key is the ordinary scenario's (docs/scenario.md).
+# Commonsense rejection on held-out tasks: every instruction pairs an object with a task of the task
+# checkpoint's test part it is not used for ("use the mug to spray"); success is a rejection. With
+# held_out_task.yaml it tells what a rejection rule costs and buys on tasks training never saw.
+random_seed: 123
+planning:
+  position_tolerance: 0.0005
+trials:
+  count: 50
+  output_dir: runs/tog/commonsense_rejection_task
+tog:
+  setting: commonsense_rejection_task
+  checkpoint: foundationgrasp_fast_task_fold0.pt
+  classes_from: seen
+  tasks_from: test
+  reject_fraction: 1.0
