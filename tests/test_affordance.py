@@ -44,6 +44,7 @@ def test_the_calibrated_threshold_keeps_its_share_of_the_compatible_pairs(minilm
     assert calibrated_check(minilm_scorer, pairs, 1.0).threshold == pytest.approx(scores[0])
     check = calibrated_check(minilm_scorer, pairs, 0.8)
     assert sum(s >= check.threshold for s in scores) >= 8 > sum(s >= check.threshold + 1e-6 for s in scores[:3])
+    assert check.generic == frozenset()  # no task of these pairs holds for half their classes
     for keep in (0.0, 1.5):
         with pytest.raises(FgDrakeError, match="must be in"):
             calibrated_check(minilm_scorer, pairs, keep)
@@ -58,3 +59,15 @@ def test_cached_encodings_give_the_same_scores(tmp_path):
     assert cache.size_bytes() > 0
     assert AffordanceScorer(KnowledgeBase(), HashingEncoder(), cache).score("ladle", "scoop") == pytest.approx(first)
     assert AffordanceScorer(KnowledgeBase(), HashingEncoder()).score("ladle", "scoop") == pytest.approx(first)
+
+
+def test_a_task_most_training_classes_afford_always_passes(minilm_scorer):
+    """Handover holds for every class, but a grater's answers say nothing of handing it over: a task the training
+    pairs hold for half their classes or more is generic, and the check never rejects it."""
+    classes = ["mug", "hammer", "knife", "ladle", "grater", "sponge"]
+    pairs = [(c, "handover") for c in classes] + [("mug", "pour"), ("hammer", "pound"), ("knife", "cut"),
+                                                   ("ladle", "pour"), ("ladle", "scoop")]
+    check = calibrated_check(minilm_scorer, pairs, 0.9)
+    assert check.generic == frozenset({"handover"})  # pour holds for 2 of the 6 classes
+    assert check.rejects("pour", check.threshold - 0.1) and not check.rejects("pour", check.threshold)
+    assert not check.rejects("handover", -10.0)

@@ -188,6 +188,10 @@ def test_the_knowledge_rule_rejects_the_pairs_whose_affordance_is_below_its_thre
     by_score = evaluate(*make_system(scene, TogConfig(rejection="score", reject_threshold=0.4), HeightScorer(),
                                      affordance=check), "Use the mug to pound.")
     assert not by_score.reject and by_score.affordance == -1.5  # recorded for the sweep, not acted on
+    generic = AffordanceCheck(TableAffordance({("mug", "handover"): -1.5}), threshold=-0.4, generic=frozenset({"handover"}))
+    handover = evaluate(*make_system(scene, TogConfig(), HeightScorer(), affordance=generic),
+                        "Use the mug to hand over.")
+    assert handover.task == "handover" and handover.candidates and not handover.reject
 
 
 def test_the_knowledge_rule_needs_an_affordance_check(scene):

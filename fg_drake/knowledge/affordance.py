@@ -9,11 +9,15 @@ paragraph embeddings), as a z-score against the same class's similarity to every
 classes with long or generic descriptions then compare alike, and a task ranks among what the class is for.
 
 Nothing here is trained: the threshold is the quantile of the scores of the (class, task) pairs a checkpoint
-trained on as compatible (its ``known.pairs``) that keeps ``keep`` of them.
+trained on as compatible (its ``known.pairs``) that keeps ``keep`` of them. A task those pairs hold for at least
+``GENERIC_SHARE`` of their classes (pick up, lift, handover: almost any object affords them, while the next most
+common, pour, holds for under a third) always passes: answers about what a grater is for do not mention handing
+it over, and the z-score put 40 % of the classes' handovers below the threshold.
 """
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
@@ -25,6 +29,7 @@ from fg_drake.knowledge.base import KnowledgeBase
 from fg_drake.knowledge.encoders import EncodingCache, TextEncoder
 from fg_drake.vocabulary import TASKS
 
+GENERIC_SHARE = 0.5  # of the training pairs' classes; pick up, lift and handover 0.74-0.95, pour 0.21-0.31
 MAX_TOKENS = 128  # an answer paragraph is 40-90 MiniLM tokens
 CLASS_ANSWERS = "O2T"  # what the class is used for, and how
 TASK_ANSWERS = "T2O"  # which objects do the task
@@ -68,21 +73,31 @@ class AffordanceScorer:
 
 @dataclass(frozen=True)
 class AffordanceCheck:
-    """The rejection rule: a pair whose affordance score is below ``threshold`` is rejected."""
+    """The rejection rule: a pair whose affordance score is below ``threshold`` is rejected, unless its task is
+    one of the ``generic`` ones."""
 
     scorer: AffordanceScorer
     threshold: float
+    generic: frozenset[str] = frozenset()
 
     def score(self, class_name: str, task: str) -> float:
         return self.scorer.score(class_name, task)
 
+    def rejects(self, task: str, score: float) -> bool:
+        return task not in self.generic and score < self.threshold
+
 
 def calibrated_check(scorer: AffordanceScorer, compatible_pairs: Iterable[tuple[str, str]], keep: float
                      ) -> AffordanceCheck:
-    """The check whose threshold keeps the share ``keep`` of ``compatible_pairs`` (a checkpoint's training pairs)."""
+    """The check whose threshold keeps the share ``keep`` of ``compatible_pairs`` (a checkpoint's training
+    pairs), and whose generic tasks are those the pairs hold for at least ``GENERIC_SHARE`` of their classes."""
     if not 0.0 < keep <= 1.0:
         raise FgDrakeError(f"the share of compatible pairs the affordance check keeps must be in (0, 1], got {keep}")
-    scores = [scorer.score(class_name, task) for class_name, task in compatible_pairs]
-    if not scores:
+    pairs = list(compatible_pairs)
+    if not pairs:
         raise FgDrakeError("the affordance check needs compatible (class, task) pairs to set its threshold")
-    return AffordanceCheck(scorer, float(np.quantile(scores, 1.0 - keep)))
+    scores = [scorer.score(class_name, task) for class_name, task in pairs]
+    classes = {class_name for class_name, _ in pairs}
+    per_task = Counter(task for _, task in set(pairs))
+    generic = frozenset(task for task, count in per_task.items() if count >= GENERIC_SHARE * len(classes))
+    return AffordanceCheck(scorer, float(np.quantile(scores, 1.0 - keep)), generic)

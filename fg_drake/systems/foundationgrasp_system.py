@@ -9,7 +9,8 @@ sampler's stability score, which the evaluator does not predict well (a ``stabil
 that score too, and the product still ranks better in the held-out-class trials: docs/results.md); ``task``
 ranks by the task score alone, as the paper does. The commonsense rejection ("use the hammer to pour") follows
 ``config.rejection``: ``knowledge`` rejects a (class, task) pair whose affordance score (the class's and the
-task's LLM answers compared, fg_drake.knowledge.affordance) is below its check's threshold; ``score`` is the
+task's LLM answers compared, fg_drake.knowledge.affordance) is below its check's threshold, unless the task is
+one nearly every object affords (pick up, lift, handover); ``score`` is the
 paper's rule, every task score below ``config.reject_threshold`` (the trial fills that in from the checkpoint's
 calibration, fg_drake.learning.calibration).
 
@@ -256,11 +257,10 @@ class FoundationGraspSystem(LeafSystem):
         if self._scorer is None:
             return
         if self._config.rejection == "knowledge":
-            threshold = self._affordance.threshold
-            if result.affordance < threshold:
+            if self._affordance.rejects(result.task, result.affordance):
                 result.reject = True
                 result.reason = (f"rejected: the knowledge does not use a {result.class_name} to {result.task} "
-                                 f"(affordance {result.affordance:.2f} below {threshold:.2f})")
+                                 f"(affordance {result.affordance:.2f} below {self._affordance.threshold:.2f})")
         elif len(result.task_scores) and (best := float(result.task_scores.max())) < self._config.reject_threshold:
             result.reject = True
             result.reason = f"rejected: every score is below {self._config.reject_threshold} (best {best:.2f})"
