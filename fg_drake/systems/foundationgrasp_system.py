@@ -85,7 +85,8 @@ class RankedGrasps:
     """The system's main output. ``candidates`` are sorted by ``scores`` (best first); when there are none,
     or when ``reject`` is set, ``reason`` says why. ``task_scores`` (same order) are the scorer's alone: the
     score rejection and the Planner's lowest acceptable score read them, whatever ``scores`` ranks by.
-    ``affordance`` is the (class, task) pair's affordance score when the system has a check (None otherwise)."""
+    ``affordance`` is the (class, task) pair's affordance score when the system has a check (None otherwise),
+    ``generic_task`` whether the check passes the task whatever the score."""
 
     candidates: list[GraspCandidate] = field(default_factory=list)
     scores: np.ndarray = field(default_factory=lambda: np.zeros(0))
@@ -93,6 +94,7 @@ class RankedGrasps:
     reject: bool = False
     reason: str = ""
     affordance: float | None = None
+    generic_task: bool = False
     class_name: str = ""
     task: str = ""
     segments: list[Segment] = field(default_factory=list)
@@ -193,6 +195,7 @@ class FoundationGraspSystem(LeafSystem):
             return result
         if self._affordance is not None:
             result.affordance = round(self._affordance.score(result.class_name, result.task), 4)
+            result.generic_task = result.task in self._affordance.generic
         lap("knowledge")
 
         X_WC = self.GetInputPort("camera_pose").Eval(context) @ self._X_BC

@@ -16,7 +16,7 @@ import numpy as np
 
 from fg_drake.errors import FgDrakeError, PhysicsDiverged
 
-REJECTED = "rejected"  # the perception outcome of a trial whose every grasp scored below the threshold
+REJECTED = "rejected"  # the perception outcome of a trial whose instruction was rejected (knowledge or score rule)
 STAGES = ("grounding", "perception", "planning", "action", "manipulation")
 
 

@@ -2,8 +2,9 @@
 
 By the score rule (``tog.rejection: score``) a trial rejects its instruction when the best task score over the
 candidates is below ``tog.reject_threshold``; by the knowledge rule when the (class, task) pair's affordance
-score (recorded as ``affordance``) is below the affordance check's threshold. The ranking does not depend on
-either, so the records answer for any threshold T of either rule, over the trials that passed grounding:
+score (recorded as ``affordance``) is below the affordance check's threshold and its task is not a generic one
+(``generic_task``). The ranking does not depend on either, so the records answer for any threshold T of either
+rule, over the trials that passed grounding:
 
 - a compatible trial is kept when its best task score reaches T, and then passes perception when its top-ranked
   candidate is task-compatible by ground truth (``ranked_candidates``' label);
@@ -21,6 +22,7 @@ import json
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+import numpy as np
 from rich.console import Console
 from rich.table import Table
 
@@ -67,6 +69,8 @@ def _trial(record: TrialRecord, rule: str) -> _Trial | None:
         value = details.get("affordance")
         if value is None:
             return None
+        if details.get("generic_task"):  # the check passes it whatever the threshold
+            value = np.inf
     else:
         value = details.get("best_task_score", max((row[0] for row in rows), default=None))
         if value is None and details.get("candidates", 0) > 0:

@@ -50,8 +50,8 @@ def _ranking_census(entry: dict, record: TrialRecord) -> None:
 
 
 def _failure_kind(record: TrialRecord) -> str:
-    """What a failed trial lacked: its stage, and at perception whether the candidates were all below the reject
-    threshold, there were none, none was compatible, or a compatible one was ranked below the top."""
+    """What a failed trial lacked: its stage, and at perception whether the instruction was rejected (by either
+    rule), there were no candidates, none was compatible, or a compatible one was ranked below the top."""
     if record.failed_stage != "perception":
         return record.failed_stage
     details = record.details

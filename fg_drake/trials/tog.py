@@ -399,7 +399,7 @@ class _Referee:
         ranked = s.views[-1].ranked
         self.view = dc.replace(self.view, ranked=ranked)
         record.details.update(views=len(s.views), timings=dict(ranked.timings), candidates=len(ranked.candidates),
-                              affordance=ranked.affordance)
+                              affordance=ranked.affordance, generic_task=ranked.generic_task)
         seconds = sum(ranked.timings.values())
         target = ranked.target
         owner = segment_owner(target, self._labels[-1], truth.label_to_object) if target else None
