@@ -12,7 +12,7 @@ Nothing here is trained: the threshold is the quantile of the scores of the (cla
 trained on as compatible (its ``known.pairs``) that keeps ``keep`` of them. A task those pairs hold for at least
 ``GENERIC_SHARE`` of their classes (pick up, lift, handover: almost any object affords them, while the next most
 common, pour, holds for under a third) always passes: answers about what a grater is for do not mention handing
-it over, and the z-score put 40 % of the classes' handovers below the threshold.
+it over, and the z-score put about 40 % of the classes' handovers below the threshold.
 """
 
 from __future__ import annotations

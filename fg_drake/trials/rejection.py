@@ -6,8 +6,8 @@ score (recorded as ``affordance``) is below the affordance check's threshold and
 (``generic_task``). The ranking does not depend on either, so the records answer for any threshold T of either
 rule, over the trials that passed grounding:
 
-- a compatible trial is kept when its best task score reaches T, and then passes perception when its top-ranked
-  candidate is task-compatible by ground truth (``ranked_candidates``' label);
+- a compatible trial is kept when its value (best task score, or affordance) reaches T, and then passes
+  perception when its top-ranked candidate is task-compatible by ground truth (``ranked_candidates``' label);
 - an incompatible trial ("use the hammer to pour") passes when T rejects it. One with no candidate at all is
   never rejected by the score rule, as in the trials: the evaluator had nothing to score.
 
