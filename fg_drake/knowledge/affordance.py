@@ -22,11 +22,10 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-import torch
 
 from fg_drake.errors import FgDrakeError
 from fg_drake.knowledge.base import KnowledgeBase
-from fg_drake.knowledge.encoders import EncodingCache, TextEncoder
+from fg_drake.knowledge.encoders import EncodingCache, TextEncoder, sentence_vectors
 from fg_drake.vocabulary import TASKS
 
 GENERIC_SHARE = 0.5  # of the training pairs' classes; pick up, lift and handover 0.74-0.95, pour 0.21-0.31
@@ -55,8 +54,7 @@ class AffordanceScorer:
                 tokens, mask = self._encoder.encode(texts, MAX_TOKENS)
             else:
                 tokens, mask = self._cache.encode(self._encoder, texts, MAX_TOKENS)
-            pooled = tokens.sum(1) / mask.sum(1, keepdim=True).clamp(min=1)
-            self._vectors[key] = torch.nn.functional.normalize(pooled, dim=-1).numpy()
+            self._vectors[key] = sentence_vectors(tokens, mask).numpy()
         return self._vectors[key]
 
     def _agreement(self, class_name: str, task: str) -> float:

@@ -111,9 +111,13 @@ class HFTextEncoder:
 
     def sentence_embedding(self, texts: list[str], max_length: int = 128) -> torch.Tensor:
         """Mean-pooled, L2-normalised sentence vectors [B, D] (how all-MiniLM-L6-v2 is meant to be used)."""
-        tokens, mask = self.encode(texts, max_length)
-        pooled = tokens.sum(1) / mask.sum(1, keepdim=True).clamp(min=1)
-        return torch.nn.functional.normalize(pooled, dim=-1)
+        return sentence_vectors(*self.encode(texts, max_length))
+
+
+def sentence_vectors(tokens: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+    """Token features [B, L, D] with their mask [B, L] mean-pooled over the real tokens and L2-normalised."""
+    pooled = tokens.sum(1) / mask.sum(1, keepdim=True).clamp(min=1)
+    return torch.nn.functional.normalize(pooled, dim=-1)
 
 
 class MiniLMEncoder(HFTextEncoder):
