@@ -1,10 +1,13 @@
 """How often the antipodal sampler's candidates are stable by ground truth, on catalog objects alone on the table.
 
-Run: python benchmarks/bench_sampler_stability.py [--objects 40] [--seed 0] [--per-object] [--set KEY=VALUE ...]. Each object (a
-fixed list of the classes the TOG trials draw, instances 0 and 1) rests in its most likely pose
-(``stable_poses``) at a seeded yaw, is ray-cast from a wrist-camera-like pose (tests/synthetic_scenes.py) and
-segmented geometrically (``segment_objects``); the sampler runs on the largest segment with the true table
-height, as the system does. Every collision-free candidate is closed on the true meshes by the ground-truth
+Run: python benchmarks/bench_sampler_stability.py [--objects 40] [--seed 0] [--per-object] [--set KEY=VALUE ...]
+[--pitch 45] [--second-view AZIMUTH PITCH]. Each object (a fixed list of the classes the TOG trials draw, instances 0
+and 1) rests in its most likely pose (``stable_poses``) at a seeded yaw, is ray-cast from a wrist-camera-like pose
+0.5 m above the table looking down at ``--pitch`` (tests/synthetic_scenes.py; the trials' observe pose is about 67°)
+and segmented geometrically (``segment_objects``); the sampler runs on the largest segment with the true table
+height, as the system does. ``--second-view`` adds a second camera turned by AZIMUTH (deg) about the object and
+looking down at PITCH, and samples on both views' largest segments together (the fused cloud a second look
+would give). Every collision-free candidate is closed on the true meshes by the ground-truth
 labeller (``GraspLabeler.contact``, no table, as the TOG trials label). Printed: the stable fraction of (a) all
 collision-free candidates, (b) the FPS subset of N_g that ``AntipodalSampler.sample`` returns (what the learned
 evaluator ranks), (c) the top-1 and top-5 of that subset by sampler score (what TAG ranks), per kind of
@@ -89,12 +92,30 @@ def overrides(item: str) -> tuple[str, float]:
     return key, type(getattr(SamplerConfig(), key))(float(value))
 
 
+def cameras(target: np.ndarray, pitch: float, second: list[float] | None) -> list[np.ndarray]:
+    """X_WC of the first camera (0.5 m up, looking down at ``pitch`` deg toward ``target``) and, with
+    ``second`` = [azimuth, pitch], one turned by that azimuth about the vertical through ``target``."""
+    first = [scenes.wrist_camera(target=tuple(target), height=0.5, pitch_deg=pitch)]
+    if second is None:
+        return first
+    turn = trimesh.transformations.rotation_matrix(np.radians(second[0]), [0, 0, 1], point=target)
+    return first + [turn @ scenes.wrist_camera(target=tuple(target), height=0.5, pitch_deg=second[1])]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--objects", type=int, default=40, help="objects: the class list, instance 0 then 1")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--per-object", action="store_true", help="a line per object")
     parser.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE", help="SamplerConfig overrides")
+    parser.add_argument("--pitch", type=float, default=45.0, help="the camera's downward pitch, deg")
+    parser.add_argument(
+        "--second-view",
+        type=float,
+        nargs=2,
+        metavar=("AZIMUTH", "PITCH"),
+        help="a second camera turned by AZIMUTH about the object, pitched PITCH (deg)",
+    )
     args = parser.parse_args()
 
     rng = np.random.default_rng(args.seed)
@@ -105,18 +126,25 @@ def main() -> None:
     jobs = [(name, instance) for instance in (0, 1) for name in CLASSES][: args.objects]
     for class_name, instance in jobs:
         obj = placed(class_name, instance, rng.uniform(0, 2 * np.pi))
-        center = obj.bounds().mean(axis=0)
-        view = scenes.render(
-            [scenes.table(), obj.combined_mesh()], scenes.wrist_camera(target=(center[0], center[1], 0.0))
-        )
-        cloud = depth_to_cloud(view.depth, view.intrinsics, view.X_WC)
-        _, segments = segment_objects(cloud, view.camera_position)
-        if not segments:
+        target, points, normals, scene = obj.bounds().mean(axis=0) * [1, 1, 0], [], [], []
+        for X_WC in cameras(target, args.pitch, args.second_view):
+            view = scenes.render([scenes.table(), obj.combined_mesh()], X_WC)
+            cloud = depth_to_cloud(view.depth, view.intrinsics, view.X_WC)
+            _, segments = segment_objects(cloud, view.camera_position)
+            if segments:
+                points.append(segments[0].points)
+                normals.append(segments[0].normals)
+            scene.append(cloud.points)
+        if not points:
             print(f"{class_name} {instance}: no segment")
             continue
         start = time.perf_counter()
         everything = sampler.sample_all(
-            segments[0].points, segments[0].normals, cloud.points, 0.0, np.random.default_rng(args.seed)
+            np.concatenate(points),
+            np.concatenate(normals),
+            np.concatenate(scene),
+            0.0,
+            np.random.default_rng(args.seed),
         )
         chosen = farthest_subset(everything, sampler.config.num_grasps, sampler.config.fps_approach_scale)
         sampler_s += time.perf_counter() - start
