@@ -19,8 +19,8 @@ from learning_doubles import (
 from fg_drake.errors import FgDrakeError
 from fg_drake.learning.checkpoint import load_checkpoint
 from fg_drake.learning.dataset_format import read_index, read_shard, write_shard
-from fg_drake.learning.evaluate import evaluate_all, model_from_checkpoint, percent, run_dir
-from fg_drake.learning.samples import AugmentConfig
+from fg_drake.learning.evaluate import evaluate_all, evaluate_split, model_from_checkpoint, percent, run_dir
+from fg_drake.learning.samples import AugmentConfig, ShardStore
 from fg_drake.learning.splits import Split, check_split, items, load_split, make_splits
 from fg_drake.learning.text_features import TextFeatures
 from fg_drake.learning.train import LAST_NAME, TrainConfig, Trainer, learning_rate_factor
@@ -126,6 +126,10 @@ def test_checkpoint_rebuilds_the_model_and_evaluation_writes_tables(dataset, fea
         assert 0.0 <= entry["instance"]["top1"]["mean"] <= 1.0  # the robot's metric beside the paper's
     for name in ("results.json", "map.png", "pr_instance.png"):
         assert (tmp_path / "eval" / name).stat().st_size > 0
+    val = evaluate_split(split, ShardStore(read_index(dataset)), {"sgn": run_dir(runs, "sgn", "instance", 0) / "best.pt"},
+                         features, FixedKnowledge(), instruction, part="val")
+    assert {p.instance_id for pairs in val.values() for p in pairs} <= set(split.val)  # what picked the epoch
+    assert set(val) == {"tag", "sgn"} and val["sgn"]
     assert percent({"mean": 0.5, "std": 0.0, "folds": 1}) == "50.0"  # one fold: no spread to show
     assert percent({"mean": 0.5, "std": 0.02, "folds": 4}) == "50.0±2.0"
 

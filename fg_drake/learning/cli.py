@@ -10,7 +10,7 @@ from pathlib import Path
 
 from fg_drake.learning.baselines import LEARNED
 from fg_drake.learning.evaluator import ABLATIONS, PRESETS, preset
-from fg_drake.learning.splits import NUM_FOLDS, SETTINGS
+from fg_drake.learning.splits import NUM_FOLDS, PARTS, SETTINGS
 from fg_drake.learning.text_features import TextFeatures
 
 DEFAULT_DATASET = Path("data/simtaskgrasp")
@@ -105,6 +105,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     evaluate.add_argument("--settings", nargs="+", choices=SETTINGS, default=list(SETTINGS))
     evaluate.add_argument("--folds", nargs="+", type=int, choices=range(NUM_FOLDS), default=list(range(NUM_FOLDS)))
     evaluate.add_argument("--methods", nargs="+", default=None, help="run labels to include (default: all)")
+    evaluate.add_argument("--part", choices=PARTS, default="test",
+                          help="the split part scored: test (default), val (what picked the epochs) or train")
     evaluate.add_argument("--out", type=Path, default=None, help="output folder (default: RUNS/evaluation)")
     _add_text_arguments(evaluate)
     evaluate.set_defaults(func=_evaluate)
@@ -173,7 +175,7 @@ def _evaluate(args: argparse.Namespace) -> int:
     features, knowledge, instruction = _text_setup(args, args.runs / ".text_cache")
     out = args.out or args.runs / "evaluation"
     evaluate_all(args.dataset, args.runs, out, features, knowledge, instruction, tuple(args.settings),
-                 tuple(args.folds), args.methods, device=args.device)
+                 tuple(args.folds), args.methods, device=args.device, part=args.part)
     print(f"results, map.png and precision-recall plots in {out}")
     return 0
 

@@ -1,8 +1,8 @@
 """Evaluation of trained runs and TAG: instance / class / task mAP per setting and fold, tables and plots.
 
 Runs live as ``RUNS/<label>/<setting>/fold<k>/best.pt`` (train.py writes them); TAG needs no run. Every
-method is scored on the same test pairs of the same split: the compatible object-task pairs of the held-out
-units, each object encoded once and its grasps scored together.
+method is scored on the same pairs of the same split: the compatible object-task pairs of the held-out test
+units (or of the validation or training part, when asked), each object encoded once and its grasps scored together.
 """
 
 from __future__ import annotations
@@ -105,12 +105,13 @@ def score_with_checkpoint(path: Path, store: ShardStore, specs: list[ItemSpec], 
 
 
 def evaluate_split(split: Split, store: ShardStore, runs: dict[str, Path], features: TextFeatures,
-                   knowledge: KnowledgeSource, instruction: InstructionFn, seed: int = 0, device: str = "cpu"
-                   ) -> dict[str, list[ScoredPair]]:
-    """Scored test pairs per method label for one split (TAG always included)."""
-    specs = evaluation_specs(store, items(split, store.index, "test"))
+                   knowledge: KnowledgeSource, instruction: InstructionFn, seed: int = 0, device: str = "cpu",
+                   part: str = "test") -> dict[str, list[ScoredPair]]:
+    """Scored pairs of one part of a split (the test part; "val" is what picked the epochs, "train" shows how well
+    a run fits its own data) per method label, TAG always included."""
+    specs = evaluation_specs(store, items(split, store.index, part))
     if not specs:
-        raise FgDrakeError(f"{split.setting} fold {split.fold}: the test part has no compatible labelled pairs")
+        raise FgDrakeError(f"{split.setting} fold {split.fold}: the {part} part has no compatible labelled pairs")
     results = {"tag": score_pairs(None, GraspSamples(store, None, 1, specs, None, seed), None)}
     for label, path in runs.items():
         results[label] = score_with_checkpoint(path, store, specs, features, knowledge, instruction, seed, device)
@@ -147,8 +148,9 @@ def summarise(per_fold: dict[str, dict[str, dict[int, dict[str, float]]]]) -> di
 def evaluate_all(dataset: Path, runs: Path, out: Path, features: TextFeatures, knowledge: KnowledgeSource,
                  instruction: InstructionFn, settings: tuple[str, ...] = SETTINGS,
                  folds: tuple[int, ...] = tuple(range(NUM_FOLDS)), labels: list[str] | None = None,
-                 device: str = "cpu") -> dict[str, Any]:
-    """Evaluate every run (and TAG) per setting and fold; write results.json, map.png, pr_<setting>.png."""
+                 device: str = "cpu", part: str = "test") -> dict[str, Any]:
+    """Evaluate every run (and TAG) per setting and fold on one part of each split (the test part unless told);
+    write results.json, map.png, pr_<setting>.png."""
     index = read_index(dataset)
     store = ShardStore(index)
     per_fold: dict[str, dict[str, dict[int, dict[str, float]]]] = defaultdict(lambda: defaultdict(dict))
@@ -158,27 +160,28 @@ def evaluate_all(dataset: Path, runs: Path, out: Path, features: TextFeatures, k
             split = load_split(index, setting, fold)
             runs_here = discover_runs(runs, setting, fold, labels)
             for label, pairs in evaluate_split(split, store, runs_here, features, knowledge, instruction,
-                                               device=device).items():
+                                               device=device, part=part).items():
                 per_fold[label][setting][fold] = pair_metrics(pairs)
                 pooled[setting][label] += pairs
     summary = summarise(per_fold)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    result = {"summary": summary, "per_fold": {k: {s: dict(v) for s, v in d.items()} for k, d in per_fold.items()}}
+    result = {"part": part, "summary": summary, "per_fold": {k: {s: dict(v) for s, v in d.items()} for k, d in per_fold.items()}}
     (out / "results.json").write_text(json.dumps(result, indent=1))
-    print_table(summary, settings)
+    print_table(summary, settings, part)
     plot_map(summary, settings, out / "map.png")
     for setting in settings:
         plot_precision_recall(pooled[setting], setting, out / f"pr_{setting}.png")
     return result
 
 
-def print_table(summary: dict[str, Any], settings: tuple[str, ...]) -> None:
+def print_table(summary: dict[str, Any], settings: tuple[str, ...], part: str = "test") -> None:
     """Methods x settings, each cell instance / class / task mAP and the top-1 rate, mean ± std over folds (%)."""
     from rich.console import Console
     from rich.table import Table
 
-    table = Table(title="mAP (%) instance / class / task, and top-1 (%), mean ± std over folds (one fold: no ±)")
+    table = Table(title=f"{part} part: mAP (%) instance / class / task, and top-1 (%), mean ± std over folds "
+                        "(one fold: no ±)")
     table.add_column("method")
     for setting in settings:
         table.add_column(f"held-out {setting}")
