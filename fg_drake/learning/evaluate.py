@@ -166,12 +166,13 @@ def evaluate_all(dataset: Path, runs: Path, out: Path, features: TextFeatures, k
     summary = summarise(per_fold)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    result = {"part": part, "summary": summary, "per_fold": {k: {s: dict(v) for s, v in d.items()} for k, d in per_fold.items()}}
+    per_fold_plain = {k: {s: dict(v) for s, v in d.items()} for k, d in per_fold.items()}
+    result = {"part": part, "summary": summary, "per_fold": per_fold_plain}
     (out / "results.json").write_text(json.dumps(result, indent=1))
     print_table(summary, settings, part)
-    plot_map(summary, settings, out / "map.png")
+    plot_map(summary, settings, out / "map.png", part)
     for setting in settings:
-        plot_precision_recall(pooled[setting], setting, out / f"pr_{setting}.png")
+        plot_precision_recall(pooled[setting], setting, out / f"pr_{setting}.png", part)
     return result
 
 
@@ -203,7 +204,7 @@ def percent(stat: dict[str, float]) -> str:
     return text + (f"±{100 * stat['std']:.1f}" if stat["folds"] > 1 else "")
 
 
-def plot_map(summary: dict[str, Any], settings: tuple[str, ...], path: Path) -> None:
+def plot_map(summary: dict[str, Any], settings: tuple[str, ...], path: Path, part: str = "test") -> None:
     """Grouped bars: one panel per setting, bars per method and grouping, error bars = std over folds."""
     import matplotlib
 
@@ -221,7 +222,7 @@ def plot_map(summary: dict[str, Any], settings: tuple[str, ...], path: Path) -> 
             ax.bar(x + k * width, means, width, yerr=stds, label=f"{grouping} mAP")
         ax.set_xticks(x + width, labels, rotation=30, ha="right")
         ax.set_ylim(0, 100)
-        ax.set_title(f"held-out {setting}")
+        ax.set_title(f"held-out {setting}, {part} part")
     axes[0][0].set_ylabel("mAP (%)")
     axes[0][0].legend()
     fig.tight_layout()
@@ -229,7 +230,8 @@ def plot_map(summary: dict[str, Any], settings: tuple[str, ...], path: Path) -> 
     plt.close(fig)
 
 
-def plot_precision_recall(pairs_by_label: dict[str, list[ScoredPair]], setting: str, path: Path) -> None:
+def plot_precision_recall(pairs_by_label: dict[str, list[ScoredPair]], setting: str, path: Path,
+                          part: str = "test") -> None:
     """Precision-recall curve per method over all test pairs of the setting (folds pooled)."""
     import matplotlib
 
@@ -247,7 +249,7 @@ def plot_precision_recall(pairs_by_label: dict[str, list[ScoredPair]], setting: 
         ax.plot(recall, precision, label=label)
     ax.set_xlabel("recall")
     ax.set_ylabel("precision")
-    ax.set_title(f"held-out {setting}")
+    ax.set_title(f"held-out {setting}, {part} part")
     ax.legend(fontsize="small")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
