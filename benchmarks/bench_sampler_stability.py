@@ -126,7 +126,8 @@ def main() -> None:
     jobs = [(name, instance) for instance in (0, 1) for name in CLASSES][: args.objects]
     for class_name, instance in jobs:
         obj = placed(class_name, instance, rng.uniform(0, 2 * np.pi))
-        target, points, normals, scene = obj.bounds().mean(axis=0) * [1, 1, 0], [], [], []
+        target = obj.bounds().mean(axis=0) * [1, 1, 0]  # below the object's centre, on the table
+        points, normals, scene = [], [], []  # per view: the largest segment, its normals, the whole cloud
         for X_WC in cameras(target, args.pitch, args.second_view):
             view = scenes.render([scenes.table(), obj.combined_mesh()], X_WC)
             cloud = depth_to_cloud(view.depth, view.intrinsics, view.X_WC)
