@@ -21,6 +21,7 @@ from fg_drake.trials.pick import TrialSetup
 from fg_drake.trials.records import REJECTED, StageOutcome, TrialRecord, failure_mode, read_records
 from fg_drake.trials.rejection import rejection_sweep
 from fg_drake.trials.report import failure_report, print_report, side_by_side
+from fg_drake.trials.tally import print_tally, tally
 from fg_drake.trials.tog import (
     HeldOut,
     _object_configs,
@@ -45,6 +46,7 @@ KNOWN = KnownConcepts(("mug", "knife", "hammer"), ("pour", "cut", "pound"), (("m
     ({"distractors": [3, 1]}, "tog.distractors"),
     ({"grounding": "clip"}, "tog.clip_path"),
     ({"ranking": "stability"}, "tog.ranking: 'stability'"),
+    ({"end_after": "planning"}, "tog.end_after: 'planning'"),
     ({"method": "tag", "reject_fraction": 0.5}, "TAG is task-agnostic"),
 ])
 def test_bad_tog_sections_are_named(change, message):
@@ -339,15 +341,36 @@ def test_a_rejected_trial_keeps_its_labelled_candidates_for_the_threshold_sweep(
     assert [row.incompatible_rejected for row in sweep.rows[-2:]] == [0, 1]
 
 
+def lone_cup_for_tag(tmp_path, **change) -> TrialSetup:
+    """TAG on a lone cup for "pick up" (any grasp on its body counts), oracle segmentation and grounding."""
+    scenario = Scenario()
+    scenario.source_path = str(tmp_path / "tog.yaml")
+    scenario.tog = TogConfig(setting="test", method="tag", classes_from="list", classes=["cup"], tasks_from="list",
+                             tasks=["pick up"], segmentation="oracle", grounding="oracle", instance_ids=[8, 8],
+                             **change)
+    return TrialSetup.create(scenario, tmp_path / "run" / "cache")
+
+
+def test_a_trial_told_to_end_after_perception_succeeds_there_and_the_tally_says_so(tmp_path, capsys):
+    """tog.end_after: perception stops the simulation once the top grasp is judged: no planning, no physics
+    after it, and the success is perception's (the tally tells those successes apart)."""
+    result = run_tog_trial(lone_cup_for_tag(tmp_path, end_after="perception"), 0)
+    assert list(result.stages) == ["grounding", "perception"], result.stages
+    assert result.success and result.details["ended_after"] == "perception"
+    assert result.chosen_grasp is None and result.details["first_compatible_rank"] == 1
+    failed = dc.replace(record(1, "perception", "touches handle"), setting=result.setting)
+    summary = tally([result, failed])["test/tag"]
+    assert (summary["success"], summary["ended_after"]) == (1, {"perception": 1})
+    print_tally(tally([result, failed]), "t")
+    assert "1 of the successes ended after perception" in capsys.readouterr().out
+
+
 @pytest.mark.slow
 def test_a_tog_trial_runs_through_the_planner_to_the_hold(tmp_path):
     """TAG on a lone cup for "pick up" (any grasp on its body counts), with oracle segmentation and grounding:
     the one simulation goes through planning and the action, and the record says so like a pick trial's."""
-    scenario = Scenario()
-    scenario.source_path = str(tmp_path / "tog.yaml")
-    scenario.tog = TogConfig(setting="test", method="tag", classes_from="list", classes=["cup"], tasks_from="list",
-                             tasks=["pick up"], segmentation="oracle", grounding="oracle", instance_ids=[8, 8])
-    setup = TrialSetup.create(scenario, tmp_path / "run" / "cache")
+    setup = lone_cup_for_tag(tmp_path)
+    scenario = setup.scenario
     result = run_tog_trial(setup, 0)
     assert list(result.stages) == ["grounding", "perception", "planning", "action"], result.stages
     assert result.details["first_compatible_rank"] == 1 <= result.details["compatible_candidates"]

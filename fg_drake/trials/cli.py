@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 from fg_drake.errors import FgDrakeError
-from fg_drake.trials.tog_config import METHODS
+from fg_drake.trials.tog_config import END_AFTER, METHODS
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -20,6 +20,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--method", choices=METHODS, help="TOG scenarios: score with this method instead "
                         "(overrides tog.method; the default output folder gets _METHOD appended)")
     parser.add_argument("--checkpoint", help="TOG scenarios: the checkpoint of --method (overrides tog.checkpoint)")
+    parser.add_argument("--end-after", choices=END_AFTER, help="TOG scenarios: end each trial after this stage "
+                        "(perception: no planning or physics after it; overrides tog.end_after)")
     parser.add_argument("--meshcat", action="store_true", help="show the run live in meshcat (localhost)")
     parser.add_argument("--workers", type=int, default=1, help="run trials on a local Ray instance with N workers")
     parser.add_argument("--ray-address", help="run trials on an existing Ray cluster at HOST:PORT")
@@ -42,11 +44,12 @@ def _run(args: argparse.Namespace) -> int:
         overrides["random_seed"] = args.seed
     if args.trials_per_process is not None:
         overrides["trials.trials_per_process"] = args.trials_per_process
-    for flag, key in (("method", "tog.method"), ("checkpoint", "tog.checkpoint")):
+    for flag, key in (("method", "tog.method"), ("checkpoint", "tog.checkpoint"), ("end_after", "tog.end_after")):
         if getattr(args, flag) is not None:
             overrides[key] = getattr(args, flag)
     if any(key.startswith("tog.") for key in overrides) and load_scenario(args.scenario).tog is None:
-        raise FgDrakeError(f"{args.scenario}: --method / --checkpoint need a scenario with a tog section")
+        raise FgDrakeError(f"{args.scenario}: --method / --checkpoint / --end-after need a scenario with a "
+                           "tog section")
     scenario = load_scenario(args.scenario, overrides)
     out_dir = args.out or Path(scenario.trials.output_dir + (f"_{args.method}" if args.method else ""))
     meshcat = None

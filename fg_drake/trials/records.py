@@ -17,6 +17,7 @@ import numpy as np
 from fg_drake.errors import FgDrakeError, PhysicsDiverged
 
 REJECTED = "rejected"  # the perception outcome of a trial whose instruction was rejected (knowledge or score rule)
+ENDED_AFTER = "ended_after"  # details key: the stage a trial was told to end after (tog.end_after), if not the last
 STAGES = ("grounding", "perception", "planning", "action", "manipulation")
 
 
@@ -47,11 +48,14 @@ class TrialRecord:
 
     @property
     def success(self) -> bool:
-        """Every stage passed and the trial reached its end: the action, or a correct commonsense rejection."""
+        """Every stage passed and the trial reached its end: the action, a correct commonsense rejection, or the
+        stage it was told to end after."""
         if not self.stages or not all(s.passed for s in self.stages.values()):
             return False
         perception = self.stages.get("perception")
-        return "action" in self.stages or (perception is not None and perception.reason == REJECTED)
+        ended = self.details.get(ENDED_AFTER)
+        return ("action" in self.stages or (perception is not None and perception.reason == REJECTED)
+                or (ended is not None and ended in self.stages))
 
     @property
     def failed_stage(self) -> str | None:

@@ -9,7 +9,7 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
-from fg_drake.trials.records import STAGES, TrialRecord, failure_mode
+from fg_drake.trials.records import ENDED_AFTER, STAGES, TrialRecord, failure_mode
 
 FEASIBILITY_KEYS = ("feasible", "feasible_success", "not_found", "not_found_success")
 LOG_WIDTH = 132  # characters: a table written to a log file keeps "setting/method" names and cells on one line
@@ -17,14 +17,15 @@ LOG_WIDTH = 132  # characters: a table written to a log file keeps "setting/meth
 
 def tally(records: list[TrialRecord]) -> dict:
     """Counts per setting: trials, passes per stage (a stage a trial never reached counts as not passed),
-    successes, failure reasons by stage, and (where the trials searched for one) in how many a task-compatible
-    grasp exists by ground truth, with the successes among those and among the rest."""
+    successes, failure reasons by stage, how many successes ended early at a stage they were told to end after
+    (``ended_after``), and (where the trials searched for one) in how many a task-compatible grasp exists by
+    ground truth, with the successes among those and among the rest."""
     settings: dict[str, dict] = {}
     for record in records:
         entry = settings.setdefault(
             record.setting,
             {"trials": 0, "passed": Counter(), "success": 0, "failures": Counter(), "wall_seconds": 0.0,
-             "feasibility": Counter()},
+             "feasibility": Counter(), "ended_after": Counter()},
         )
         entry["trials"] += 1
         entry["wall_seconds"] += record.wall_seconds
@@ -32,6 +33,8 @@ def tally(records: list[TrialRecord]) -> dict:
             if outcome.passed:
                 entry["passed"][stage] += 1
         entry["success"] += int(record.success)
+        if record.success and ENDED_AFTER in record.details:
+            entry["ended_after"][record.details[ENDED_AFTER]] += 1
         if "feasible" in record.details:
             found = "feasible" if record.details["feasible"] else "not_found"
             entry["feasibility"][found] += 1
@@ -51,6 +54,8 @@ def tally(records: list[TrialRecord]) -> dict:
             "mean_wall_seconds": entry["wall_seconds"] / n if n else 0.0,
             "failures": dict(entry["failures"].most_common()),
         }
+        if entry["ended_after"]:
+            summary[setting]["ended_after"] = dict(entry["ended_after"])
         if entry["feasibility"]:
             summary[setting]["feasibility"] = {k: entry["feasibility"][k] for k in FEASIBILITY_KEYS}
     return summary
@@ -76,6 +81,9 @@ def print_tally(summary: dict, title: str, console: Console | None = None) -> No
         table.add_row(escape(setting), *cells, f"{entry['success']}/{n} ({100 * entry['success_rate']:.0f}%)")
     console.print(table)
     for setting, entry in summary.items():
+        for stage, count in entry.get("ended_after", {}).items():
+            console.print(f"[bold]{escape(setting)}[/bold]: {count} of the successes ended after {stage} "
+                          "(tog.end_after), not after the action")
         if "feasibility" in entry:
             f = entry["feasibility"]
             console.print(f"[bold]{escape(setting)}[/bold]: a task-compatible grasp exists (ground truth) in "

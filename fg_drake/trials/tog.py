@@ -14,6 +14,9 @@ monitor) scores four stages against ground truth as the Planner reaches them and
 - action: the object is lifted, held for ``trials.hold_seconds``, and the pads are still on the parts the
   task lets the hand hold.
 
+With ``tog.end_after: perception`` a trial ends once perception passes (no planning, no physics after it) and
+counts as a success there: a ranking is compared on about three times the draws per hour.
+
 For a pair the class is used for, the referee also records whether any task-compatible grasp exists for the
 target as it lies (``feasible``, fg_drake.grasping.feasibility): the tally's bound on what any method could do.
 Failed trials leave a PNG of the wrist view with the chosen grasp in ``<run>/snapshots``.
@@ -64,7 +67,7 @@ from fg_drake.trials.pick import (
     finish_record,
     hold_outcome,
 )
-from fg_drake.trials.records import REJECTED, TrialRecord, divergence_recorded
+from fg_drake.trials.records import ENDED_AFTER, REJECTED, TrialRecord, divergence_recorded
 from fg_drake.trials.tog_config import TogConfig, checkpoint_path
 from fg_drake.vocabulary import TASKS, slug
 
@@ -366,8 +369,12 @@ class _Referee:
                 self.view = _View(image_array(sim.output("wrist.color")), sim.output("wrist.pose"), view.ranked)
         if s.outcome("perception") is None:
             return True
-        if "perception" not in record.stages and not self._perception(s):
-            return False
+        if "perception" not in record.stages:
+            if not self._perception(s):
+                return False
+            if tog_config(self._setup).end_after == "perception":
+                record.details[ENDED_AFTER] = "perception"
+                return False
         if s.outcome("planning") is None:
             return True
         if "planning" not in record.stages and not self._planning(s):

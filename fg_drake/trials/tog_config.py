@@ -23,6 +23,7 @@ GROUNDINGS = ("geometry", "clip", "oracle")
 CLUTTER_LEVELS = ("light", "medium", "heavy")
 RANKINGS = ("task", "task_x_stability")
 REJECTIONS = ("knowledge", "score")
+END_AFTER = ("action", "perception")
 CHECKPOINT_DIR = "checkpoints"  # under models/: where a bare checkpoint file name is looked up
 
 
@@ -67,6 +68,8 @@ class TogConfig:
     second_view: bool = False  # look again from ``second_eye`` when the first view finds no target grasp
     second_eye: list[float] = dc.field(default_factory=lambda: [0.32, 0.22, 0.52])
     crop_pixels: int = 64  # side of the square colour crop the evaluator sees: the size its checkpoint trained on
+    end_after: str = "action"  # action: the whole trial | perception: end it once perception is scored (no
+    # planning or physics after it; about 3x the draws per hour, to compare rankings on more trials)
     text_cache: str = ""  # encoded knowledge on disk; empty: $FG_DRAKE_CACHE_DIR/text, shared by runs
 
 
@@ -114,6 +117,8 @@ def check_tog_config(config: TogConfig, where: str = "tog") -> None:
         raise FgDrakeError(f"{where}.ranking: '{config.ranking}' is not one of {', '.join(RANKINGS)}")
     if config.rejection not in REJECTIONS:
         raise FgDrakeError(f"{where}.rejection: '{config.rejection}' is not one of {', '.join(REJECTIONS)}")
+    if config.end_after not in END_AFTER:
+        raise FgDrakeError(f"{where}.end_after: '{config.end_after}' is not one of {', '.join(END_AFTER)}")
     if not 0.0 < config.knowledge_keep <= 1.0:
         raise FgDrakeError(f"{where}.knowledge_keep: must be in (0, 1], got {config.knowledge_keep}")
     if not 0.0 <= config.reject_threshold < 1.0:
