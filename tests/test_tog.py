@@ -20,7 +20,7 @@ from fg_drake.station.scene_objects import SceneObject
 from fg_drake.trials.pick import TrialSetup
 from fg_drake.trials.records import REJECTED, StageOutcome, TrialRecord, failure_mode, read_records
 from fg_drake.trials.rejection import rejection_sweep
-from fg_drake.trials.report import failure_report, print_report, side_by_side
+from fg_drake.trials.report import failure_report, paired_outcomes, print_report, side_by_side
 from fg_drake.trials.tally import print_tally, tally
 from fg_drake.trials.tog import (
     HeldOut,
@@ -217,6 +217,24 @@ def test_compare_puts_methods_side_by_side(tmp_path, capsys):
                                                          f"held_out_class/tag ({again})": 3}
     with pytest.raises(FgDrakeError, match="no trial records"):
         side_by_side([tmp_path / "tag", tmp_path / "missing"])
+
+
+def test_compare_pairs_runs_trial_by_trial_and_tests_the_split(tmp_path, capsys):
+    """Two runs of the same draws: the later one passes 8 trials the first failed and fails none it passed, an
+    exact McNemar p of 2 / 2^8; a trial drawn differently (another task) is not paired."""
+    first = [record(k, "perception" if k < 10 else None) for k in range(20)]
+    other = [record(k, "perception" if k < 2 else None) for k in range(20)]
+    other[19].task = "handover"
+    pair = paired_outcomes(first, other)
+    assert (pair["paired"], pair["unpaired"], pair["both"], pair["only_first"], pair["only_other"]) == (19, 2, 9, 0, 8)
+    assert pair["p_value"] == pytest.approx(2 / 2 ** 8)
+    assert paired_outcomes(first, first)["p_value"] == 1.0
+    for name, rows in (("a", first), ("b", other)):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "trials.jsonl").write_text("".join(r.to_json() + "\n" for r in rows))
+    side_by_side([tmp_path / "a", tmp_path / "b"])
+    out = " ".join(capsys.readouterr().out.split())  # rich wraps long lines
+    assert "only the first 0, only this one 8 (McNemar exact p = 0.008); 2 trials unpaired" in out
 
 
 def judged_trial(k: int, compatible: bool, rows: list, **details) -> TrialRecord:

@@ -181,10 +181,40 @@ def save_wrist_snapshot(path: Path, rgb: np.ndarray, ranked, X_WB, camera, title
     return path
 
 
+def _draw(record: TrialRecord) -> tuple:
+    return record.seed, record.trial, record.object_class, record.object_instance, record.task, record.instruction
+
+
+def paired_outcomes(first: list[TrialRecord], other: list[TrialRecord]) -> dict:
+    """Success of two runs on the trials they share (same seed, index and draw): how many only one of them
+    passed, and the exact two-sided McNemar p-value of that split (a binomial test on the discordant trials), so
+    that "B beats A by 5 of 200" can be told from noise. Trials drawn differently are counted, not paired."""
+    from scipy.stats import binomtest
+
+    theirs = {_draw(r): r.success for r in other}
+    pairs = [(r.success, theirs[_draw(r)]) for r in first if _draw(r) in theirs]
+    only_first = sum(a and not b for a, b in pairs)
+    only_other = sum(b and not a for a, b in pairs)
+    discordant = only_first + only_other
+    return {"paired": len(pairs), "unpaired": len(first) + len(other) - 2 * len(pairs),
+            "both": sum(a and b for a, b in pairs), "only_first": only_first, "only_other": only_other,
+            "p_value": binomtest(only_first, discordant).pvalue if discordant else 1.0}
+
+
+def print_paired(pair: dict, first_dir: Path, console: Console) -> None:
+    if not pair["paired"]:
+        console.print(f"{pair['run']}: no trial drawn as in {first_dir} (another seed or scenario): not paired")
+        return
+    console.print(f"{pair['run']} against {first_dir}, {pair['paired']} paired trials: both succeed {pair['both']}, "
+                  f"only the first {pair['only_first']}, only this one {pair['only_other']} (McNemar exact p = "
+                  f"{pair['p_value']:.3f})" + (f"; {pair['unpaired']} trials unpaired" if pair["unpaired"] else ""))
+
+
 def side_by_side(run_dirs: list[Path], out_dir: Path | None = None, console: Console | None = None) -> dict:
     """One tally table over several runs (say FoundationGrasp, TAG and GraspGPT on the same scenario and seed):
-    a row per setting/method. When two runs share a setting (before and after a change), their rows are told
-    apart by the run folder; ``out_dir`` gets the summary.json and the PNG."""
+    a row per setting/method, then each later run paired with the first trial by trial (:func:`paired_outcomes`).
+    When two runs share a setting (before and after a change), their rows are told apart by the run folder;
+    ``out_dir`` gets the summary.json and the PNG."""
     from fg_drake.trials.plots import plot_tally
     from fg_drake.trials.tally import print_tally, tally, wide_console
 
@@ -197,9 +227,13 @@ def side_by_side(run_dirs: list[Path], out_dir: Path | None = None, console: Con
             if owners[record.setting] > 1:
                 record.setting = f"{record.setting} ({run_dir})"
             records.append(record)
-    summary = {"runs": [str(d) for d in run_dirs], "settings": tally(sorted(records, key=lambda r: r.trial))}
+    summary = {"runs": [str(d) for d in run_dirs], "settings": tally(sorted(records, key=lambda r: r.trial)),
+               "paired": [paired_outcomes(runs[0][1], its_records) | {"run": str(run_dir)}
+                          for run_dir, its_records in runs[1:]]}
     title = "side by side: " + ", ".join(Path(d).name for d in run_dirs)
     print_tally(summary["settings"], title, console)
+    for pair in summary["paired"]:
+        print_paired(pair, runs[0][0], console)
     if out_dir is not None:
         out_dir = Path(out_dir)
         out_dir.mkdir(parents=True, exist_ok=True)

@@ -15,7 +15,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("run_dir", type=Path, help="run folder holding trials.jsonl (written by `fg-drake run`)")
     parser.add_argument("--worst", type=int, default=10, help="how many worst cases to list")
     parser.set_defaults(func=_report)
-    compare = subparsers.add_parser("compare", help="one stage-tally table over several runs (methods side by side)")
+    compare = subparsers.add_parser("compare", help="one stage-tally table over several runs (methods side by side), "
+                                    "and each later run paired with the first on the trials they share")
     compare.add_argument("run_dirs", type=Path, nargs="+", help="run folders (e.g. the same scenario run with "
                          "`fg-drake run --method M`)")
     compare.add_argument("--out", type=Path, help="folder for the combined summary.json and summary.png")

@@ -15,7 +15,7 @@ monitor) scores four stages against ground truth as the Planner reaches them and
   task lets the hand hold.
 
 With ``tog.end_after: perception`` a trial ends once perception passes (no planning, no physics after it) and
-counts as a success there: a ranking is compared on about three times the draws per hour.
+counts as a success there: a ranking is compared on about four times the draws per hour.
 
 For a pair the class is used for, the referee also records whether any task-compatible grasp exists for the
 target as it lies (``feasible``, fg_drake.grasping.feasibility): the tally's bound on what any method could do.

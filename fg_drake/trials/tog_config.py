@@ -69,7 +69,7 @@ class TogConfig:
     second_eye: list[float] = dc.field(default_factory=lambda: [0.32, 0.22, 0.52])
     crop_pixels: int = 64  # side of the square colour crop the evaluator sees: the size its checkpoint trained on
     end_after: str = "action"  # action: the whole trial | perception: end it once perception is scored (no
-    # planning or physics after it; about 3x the draws per hour, to compare rankings on more trials)
+    # planning or physics after it: a quarter of the trial time, to compare rankings on more trials)
     text_cache: str = ""  # encoded knowledge on disk; empty: $FG_DRAKE_CACHE_DIR/text, shared by runs
 
 
