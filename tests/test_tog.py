@@ -227,14 +227,15 @@ def test_compare_pairs_runs_trial_by_trial_and_tests_the_split(tmp_path, capsys)
     other[19].task = "handover"
     pair = paired_outcomes(first, other)
     assert (pair["paired"], pair["unpaired"], pair["both"], pair["only_first"], pair["only_other"]) == (19, 2, 9, 0, 8)
-    assert pair["p_value"] == pytest.approx(2 / 2 ** 8)
+    assert pair["p_value"] == pytest.approx(2 / 2 ** 8) and pair["discordant_pairs"] == 1  # all "mug, pour"
     assert paired_outcomes(first, first)["p_value"] == 1.0
     for name, rows in (("a", first), ("b", other)):
         (tmp_path / name).mkdir()
         (tmp_path / name / "trials.jsonl").write_text("".join(r.to_json() + "\n" for r in rows))
     side_by_side([tmp_path / "a", tmp_path / "b"])
     out = " ".join(capsys.readouterr().out.split())  # rich wraps long lines
-    assert "only the first 0, only this one 8 (McNemar exact p = 0.008); 2 trials unpaired" in out
+    assert ("only the first 0, only this one 8 (McNemar exact p = 0.008; the discordant trials draw 1 (class, task) "
+            "pairs); 2 trials unpaired") in out
 
 
 def judged_trial(k: int, compatible: bool, rows: list, **details) -> TrialRecord:

@@ -192,12 +192,13 @@ def paired_outcomes(first: list[TrialRecord], other: list[TrialRecord]) -> dict:
     from scipy.stats import binomtest
 
     theirs = {_draw(r): r.success for r in other}
-    pairs = [(r.success, theirs[_draw(r)]) for r in first if _draw(r) in theirs]
-    only_first = sum(a and not b for a, b in pairs)
-    only_other = sum(b and not a for a, b in pairs)
+    pairs = [(r.success, theirs[_draw(r)], (r.object_class, r.task)) for r in first if _draw(r) in theirs]
+    only_first = sum(a and not b for a, b, _ in pairs)
+    only_other = sum(b and not a for a, b, _ in pairs)
     discordant = only_first + only_other
     return {"paired": len(pairs), "unpaired": len(first) + len(other) - 2 * len(pairs),
-            "both": sum(a and b for a, b in pairs), "only_first": only_first, "only_other": only_other,
+            "both": sum(a and b for a, b, _ in pairs), "only_first": only_first, "only_other": only_other,
+            "discordant_pairs": len({unit for a, b, unit in pairs if a != b}),
             "p_value": binomtest(only_first, discordant).pvalue if discordant else 1.0}
 
 
@@ -207,7 +208,8 @@ def print_paired(pair: dict, first_dir: Path, console: Console) -> None:
         return
     console.print(f"{pair['run']} against {first_dir}, {pair['paired']} paired trials: both succeed {pair['both']}, "
                   f"only the first {pair['only_first']}, only this one {pair['only_other']} (McNemar exact p = "
-                  f"{pair['p_value']:.3f})" + (f"; {pair['unpaired']} trials unpaired" if pair["unpaired"] else ""))
+                  f"{pair['p_value']:.3f}; the discordant trials draw {pair['discordant_pairs']} (class, task) pairs)"
+                  + (f"; {pair['unpaired']} trials unpaired" if pair["unpaired"] else ""))
 
 
 def side_by_side(run_dirs: list[Path], out_dir: Path | None = None, console: Console | None = None) -> dict:
