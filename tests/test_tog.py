@@ -76,6 +76,22 @@ def test_test_and_validation_pools_are_the_parts_of_what_the_checkpoint_held_out
     assert draw.class_name == "mug" and draw.task == "pour"  # the only test class with a known task
 
 
+def test_run_pool_flag_switches_the_held_out_part(tmp_path, capsys):
+    """`fg-drake run --pool validation` turns a test-part scenario into its validation copy; a scenario that draws
+    from no held-out part is refused with one line naming it."""
+    from fg_drake.cli import main
+    from fg_drake.trials.cli import pool_overrides
+
+    tog = scenarios_dir() / "tog"
+    assert pool_overrides(tog / "held_out_class.yaml", "validation") == {"tog.classes_from": "validation"}
+    assert pool_overrides(tog / "held_out_task.yaml", "validation") == {"tog.tasks_from": "validation"}
+    path = tmp_path / "seen.yaml"
+    path.write_text("tog:\n  classes_from: seen\n")
+    assert main(["run", str(path), "--pool", "validation"]) == 2
+    err = capsys.readouterr().err
+    assert str(path) in err and "--pool needs tog.classes_from or tog.tasks_from" in err and "seen and seen" in err
+
+
 def test_draws_are_seeded_compatible_or_rejections():
     config = TogConfig(classes_from="seen", tasks_from="seen", distractors=[2, 3], instance_ids=[8, 15])
     draws = [draw_trial(config, KNOWN, np.random.default_rng([5, i])) for i in range(20)]

@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 from fg_drake.errors import FgDrakeError
-from fg_drake.trials.tog_config import END_AFTER, METHODS
+from fg_drake.trials.tog_config import END_AFTER, HELD_OUT_PARTS, METHODS
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -22,6 +22,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--checkpoint", help="TOG scenarios: the checkpoint of --method (overrides tog.checkpoint)")
     parser.add_argument("--end-after", choices=END_AFTER, help="TOG scenarios: end each trial after this stage "
                         "(perception: no planning or physics after it; overrides tog.end_after)")
+    parser.add_argument("--pool", choices=HELD_OUT_PARTS, help="TOG scenarios: draw from this part of what the "
+                        "checkpoint held out (test, or validation for choosing a ranking or a checkpoint); overrides "
+                        "tog.classes_from / tasks_from where the scenario draws from one of them (the default "
+                        "output folder gets _POOL appended)")
     parser.add_argument("--meshcat", action="store_true", help="show the run live in meshcat (localhost)")
     parser.add_argument("--workers", type=int, default=1, help="run trials on a local Ray instance with N workers")
     parser.add_argument("--ray-address", help="run trials on an existing Ray cluster at HOST:PORT")
@@ -47,14 +51,29 @@ def _run(args: argparse.Namespace) -> int:
     for flag, key in (("method", "tog.method"), ("checkpoint", "tog.checkpoint"), ("end_after", "tog.end_after")):
         if getattr(args, flag) is not None:
             overrides[key] = getattr(args, flag)
-    if any(key.startswith("tog.") for key in overrides) and load_scenario(args.scenario).tog is None:
-        raise FgDrakeError(f"{args.scenario}: --method / --checkpoint / --end-after need a scenario with a "
+    if (any(key.startswith("tog.") for key in overrides) or args.pool) and load_scenario(args.scenario).tog is None:
+        raise FgDrakeError(f"{args.scenario}: --method / --checkpoint / --end-after / --pool need a scenario with a "
                            "tog section")
+    if args.pool:
+        overrides.update(pool_overrides(args.scenario, args.pool))
     scenario = load_scenario(args.scenario, overrides)
-    out_dir = args.out or Path(scenario.trials.output_dir + (f"_{args.method}" if args.method else ""))
+    suffix = "".join(f"_{value}" for value in (args.method, args.pool) if value)
+    out_dir = args.out or Path(scenario.trials.output_dir + suffix)
     meshcat = None
     if args.meshcat:
         meshcat = start_meshcat()
         print(f"meshcat: {meshcat.web_url()}")
     run_trials(scenario, out_dir, meshcat, workers=args.workers, ray_address=args.ray_address)
     return 0
+
+
+def pool_overrides(scenario: Path, part: str) -> dict:
+    """tog.classes_from / tasks_from set to ``part`` where the scenario draws from test or validation."""
+    from fg_drake.scenario import load_scenario
+
+    tog = load_scenario(scenario).tog
+    keys = [key for key in ("classes_from", "tasks_from") if getattr(tog, key) in HELD_OUT_PARTS]
+    if not keys:
+        raise FgDrakeError(f"{scenario}: --pool needs tog.classes_from or tog.tasks_from to be one of "
+                           f"{', '.join(HELD_OUT_PARTS)} (they are {tog.classes_from} and {tog.tasks_from})")
+    return {f"tog.{key}": part for key in keys}

@@ -68,7 +68,7 @@ from fg_drake.trials.pick import (
     hold_outcome,
 )
 from fg_drake.trials.records import ENDED_AFTER, REJECTED, TrialRecord, divergence_recorded
-from fg_drake.trials.tog_config import TogConfig, checkpoint_path
+from fg_drake.trials.tog_config import HELD_OUT_PARTS, TogConfig, checkpoint_path
 from fg_drake.vocabulary import TASKS, slug
 
 SNAPSHOT_DIR = "snapshots"  # beside the run's cache folder
@@ -224,7 +224,7 @@ def _pool(source: str, listed: list[str], universe: list[str], trained: tuple[st
     or validation part of what a checkpoint of ``setting`` held out; in ``universe`` order."""
     if source == "list":
         return list(listed)
-    if source in ("test", "validation"):
+    if source in HELD_OUT_PARTS:
         if held_out is None:
             raise FgDrakeError(f"tog.{key}_from: '{source}' needs the checkpoint's record of what it held out, and "
                                "this checkpoint has none (trained before it was recorded): use held_out, or retrain")

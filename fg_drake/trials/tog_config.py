@@ -17,7 +17,8 @@ import numpy as np
 from fg_drake.errors import FgDrakeError
 
 METHODS = ("foundationgrasp", "graspgpt", "tag")
-POOL_SOURCES = ("list", "held_out", "seen", "test", "validation")
+HELD_OUT_PARTS = ("test", "validation")  # the parts of what a checkpoint held out (its ``held_out`` meta)
+POOL_SOURCES = ("list", "held_out", "seen", *HELD_OUT_PARTS)
 SEGMENTATIONS = ("geometric", "oracle")
 GROUNDINGS = ("geometry", "clip", "oracle")
 CLUTTER_LEVELS = ("light", "medium", "heavy")
