@@ -90,9 +90,9 @@ def test_run_pool_flag_switches_the_held_out_part(tmp_path, capsys):
     from fg_drake.cli import main
     from fg_drake.trials.cli import pool_overrides
 
-    tog = scenarios_dir() / "tog"
-    assert pool_overrides(tog / "held_out_class.yaml", "validation") == {"tog.classes_from": "validation"}
-    assert pool_overrides(tog / "held_out_task.yaml", "validation") == {"tog.tasks_from": "validation"}
+    for name, key in (("held_out_class", "classes_from"), ("held_out_task", "tasks_from")):
+        path = scenarios_dir() / "tog" / f"{name}.yaml"
+        assert pool_overrides(load_scenario(path).tog, "validation", path) == {f"tog.{key}": "validation"}
     path = tmp_path / "seen.yaml"
     path.write_text("tog:\n  classes_from: seen\n")
     assert main(["run", str(path), "--pool", "validation"]) == 2

@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 from fg_drake.errors import FgDrakeError
-from fg_drake.trials.tog_config import END_AFTER, HELD_OUT_PARTS, METHODS
+from fg_drake.trials.tog_config import END_AFTER, HELD_OUT_PARTS, METHODS, TogConfig
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -51,11 +51,13 @@ def _run(args: argparse.Namespace) -> int:
     for flag, key in (("method", "tog.method"), ("checkpoint", "tog.checkpoint"), ("end_after", "tog.end_after")):
         if getattr(args, flag) is not None:
             overrides[key] = getattr(args, flag)
-    if (any(key.startswith("tog.") for key in overrides) or args.pool) and load_scenario(args.scenario).tog is None:
-        raise FgDrakeError(f"{args.scenario}: --method / --checkpoint / --end-after / --pool need a scenario with a "
-                           "tog section")
-    if args.pool:
-        overrides.update(pool_overrides(args.scenario, args.pool))
+    if any(key.startswith("tog.") for key in overrides) or args.pool:
+        tog = load_scenario(args.scenario).tog
+        if tog is None:
+            raise FgDrakeError(f"{args.scenario}: --method / --checkpoint / --end-after / --pool need a scenario "
+                               "with a tog section")
+        if args.pool:
+            overrides.update(pool_overrides(tog, args.pool, args.scenario))
     scenario = load_scenario(args.scenario, overrides)
     suffix = "".join(f"_{value}" for value in (args.method, args.pool) if value)
     out_dir = args.out or Path(scenario.trials.output_dir + suffix)
@@ -67,11 +69,8 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
-def pool_overrides(scenario: Path, part: str) -> dict:
+def pool_overrides(tog: TogConfig, part: str, scenario: Path) -> dict:
     """tog.classes_from / tasks_from set to ``part`` where the scenario draws from test or validation."""
-    from fg_drake.scenario import load_scenario
-
-    tog = load_scenario(scenario).tog
     keys = [key for key in ("classes_from", "tasks_from") if getattr(tog, key) in HELD_OUT_PARTS]
     if not keys:
         raise FgDrakeError(f"{scenario}: --pool needs tog.classes_from or tog.tasks_from to be one of "
