@@ -32,7 +32,7 @@ from fg_drake.trials.tog import (
     task_pool,
     tog_resources,
 )
-from fg_drake.trials.tog_config import TogConfig, check_tog_config, part_scores
+from fg_drake.trials.tog_config import TogConfig, check_tog_config
 
 KNOWN = KnownConcepts(("mug", "knife", "hammer"), ("pour", "cut", "pound"), (("mug", "pour"),))
 
@@ -47,7 +47,6 @@ KNOWN = KnownConcepts(("mug", "knife", "hammer"), ("pour", "cut", "pound"), (("m
     ({"grounding": "clip"}, "tog.clip_path"),
     ({"ranking": "stability"}, "tog.ranking: 'stability'"),
     ({"end_after": "planning"}, "tog.end_after: 'planning'"),
-    ({"part_radius": -0.01}, "tog.part_radius"),
     ({"method": "tag", "reject_fraction": 0.5}, "TAG is task-agnostic"),
 ])
 def test_bad_tog_sections_are_named(change, message):
@@ -75,13 +74,6 @@ def test_test_and_validation_pools_are_the_parts_of_what_the_checkpoint_held_out
         class_pool(TogConfig(classes_from="validation"), KNOWN, None)
     draw = draw_trial(TogConfig(classes_from="test", tasks_from="seen"), KNOWN, np.random.default_rng(0), classes)
     assert draw.class_name == "mug" and draw.task == "pour"  # the only test class with a known task
-
-
-def test_part_scores_average_the_task_scores_of_grasps_on_the_same_spot():
-    centres = np.array([[0.0, 0.0, 0.0], [0.01, 0.0, 0.0], [0.10, 0.0, 0.0]])
-    scores = np.array([0.2, 0.8, 0.1])
-    assert part_scores(scores, centres, 0.02) == pytest.approx([0.5, 0.5, 0.1])
-    assert part_scores(scores, centres, 0.0) is scores  # off: each grasp on its own
 
 
 def test_run_pool_flag_switches_the_held_out_part(tmp_path, capsys):

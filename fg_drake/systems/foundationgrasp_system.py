@@ -47,7 +47,7 @@ from fg_drake.perception.segmentation import Segment, oracle_segments, segment_o
 from fg_drake.perception.self_filter import outside_hand
 from fg_drake.scenario import WorkspaceConfig
 from fg_drake.station.cameras import image_array, intrinsics
-from fg_drake.trials.tog_config import TogConfig, part_scores, ranking_scores
+from fg_drake.trials.tog_config import TogConfig, ranking_scores
 from fg_drake.vocabulary import CLASSES, TASKS
 
 STAGES = ("knowledge", "segmentation", "grounding", "sampling", "evaluation")
@@ -246,7 +246,6 @@ class FoundationGraspSystem(LeafSystem):
             task_scores = np.asarray(self._scorer.score(
                 target.points - p_WO, square_crop(rgb, target, self._config.crop_pixels), X_OG, result.class_name,
                 result.task, instruction, stability), dtype=float)
-            task_scores = part_scores(task_scores, X_OG[:, :3, 3], self._config.part_radius)
             scores = ranking_scores(self._config.ranking, task_scores, stability)
         order = np.argsort(-scores, kind="stable")
         result.candidates = [candidates[i] for i in order]

@@ -33,16 +33,6 @@ def ranking_scores(ranking: str, task_scores: np.ndarray, stability: np.ndarray)
     return task_scores * stability if ranking == "task_x_stability" else task_scores
 
 
-def part_scores(task_scores: np.ndarray, centres: np.ndarray, radius: float) -> np.ndarray:
-    """Each candidate's task score averaged with those of the candidates whose grasp centres lie within
-    ``radius`` of its own (``tog.part_radius``; 0 leaves the scores as they are). Whether a grasp suits the task
-    depends on the part it holds, so neighbours on the same part vote, while stability stays each grasp's own."""
-    if radius <= 0.0 or len(task_scores) < 2:
-        return task_scores
-    near = np.linalg.norm(centres[:, None, :] - centres[None, :, :], axis=-1) <= radius
-    return near @ task_scores / near.sum(axis=1)
-
-
 @dc.dataclass
 class TogConfig:
     """The scenario's ``tog:`` section. Lengths in m; ``instance_ids`` and ``distractors`` are [low, high]."""
@@ -66,8 +56,6 @@ class TogConfig:
     # `fg-drake calibrate` chose for the checkpoint (its <name>.calibration.json)
     ranking: str = "task_x_stability"  # the task score times the sampler's stability score | task: the task
     # score alone (the paper); the score rejection reads the task score either way (TAG ranks by the sampler's)
-    part_radius: float = 0.0  # m: each task score is averaged over the candidates whose grasp centres lie this
-    # close (the part votes; fg_drake.trials.tog_config.part_scores); 0: every grasp scored on its own
     segmentation: str = "geometric"  # geometric (table plane + clustering) | oracle (label image)
     grounding: str = "geometry"  # geometry (catalog shape prototypes) | clip | oracle (label image)
     clip_path: str = ""  # local CLIP weights (folder or open_clip file) for grounding: clip
@@ -132,8 +120,6 @@ def check_tog_config(config: TogConfig, where: str = "tog") -> None:
         raise FgDrakeError(f"{where}.rejection: '{config.rejection}' is not one of {', '.join(REJECTIONS)}")
     if config.end_after not in END_AFTER:
         raise FgDrakeError(f"{where}.end_after: '{config.end_after}' is not one of {', '.join(END_AFTER)}")
-    if not 0.0 <= config.part_radius <= 0.2:
-        raise FgDrakeError(f"{where}.part_radius: must be in [0, 0.2] m, got {config.part_radius}")
     if not 0.0 < config.knowledge_keep <= 1.0:
         raise FgDrakeError(f"{where}.knowledge_keep: must be in (0, 1], got {config.knowledge_keep}")
     if not 0.0 <= config.reject_threshold < 1.0:
