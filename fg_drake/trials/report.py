@@ -188,7 +188,9 @@ def _draw(record: TrialRecord) -> tuple:
 def paired_outcomes(first: list[TrialRecord], other: list[TrialRecord]) -> dict:
     """Success of two runs on the trials they share (same seed, index and draw): how many only one of them
     passed, and the exact two-sided McNemar p-value of that split (a binomial test on the discordant trials), so
-    that "B beats A by 5 of 200" can be told from noise. Trials drawn differently are counted, not paired."""
+    that "B beats A by 5 of 200" can be told from noise; and from how many (class, task) pairs the discordant
+    trials come: a small pool draws the same pair again, such trials are not independent, and the p-value then
+    overstates the evidence. Trials drawn differently are counted, not paired."""
     from scipy.stats import binomtest
 
     theirs = {_draw(r): r.success for r in other}
@@ -203,6 +205,7 @@ def paired_outcomes(first: list[TrialRecord], other: list[TrialRecord]) -> dict:
 
 
 def print_paired(pair: dict, first_dir: Path, console: Console) -> None:
+    """One line for :func:`paired_outcomes`' result, or why nothing was paired."""
     if not pair["paired"]:
         console.print(f"{pair['run']}: no trial drawn as in {first_dir} (another seed or scenario): not paired")
         return
