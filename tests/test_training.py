@@ -23,7 +23,13 @@ from fg_drake.learning.evaluate import evaluate_all, evaluate_split, model_from_
 from fg_drake.learning.samples import AugmentConfig, ShardStore
 from fg_drake.learning.splits import Split, check_split, items, load_split, make_splits
 from fg_drake.learning.text_features import TextFeatures
-from fg_drake.learning.train import LAST_NAME, TrainConfig, Trainer, learning_rate_factor
+from fg_drake.learning.train import (
+    LAST_NAME,
+    TrainConfig,
+    Trainer,
+    learning_rate_factor,
+    within_pair_rank_loss,
+)
 
 TRAIN = TrainConfig(epochs=2, batch_size=8, lr=3e-3, max_samples_per_epoch=48, max_val_pairs=6,
                     paragraphs_per_name=2, instructions_per_pair=2, augment=AugmentConfig(partial_prob=0.5))
@@ -90,6 +96,35 @@ def test_pair_items_train_every_labelled_grasp_and_balance_the_loss(dataset, fea
     assert stats["grasps_per_s"] > stats["samples_per_s"]  # several labelled grasps per pair item
     with pytest.raises(FgDrakeError, match="item"):
         replace(TRAIN, item="object")
+
+
+def test_within_pair_rank_loss_couples_grasps_of_one_pair_only():
+    labels = torch.tensor([[1.0, 0.0, 0.0], [1.0, 1.0, 0.0]])
+    mask = torch.tensor([[True, True, False], [True, True, False]])  # pair 1's only negative is padding
+    logits = torch.tensor([[0.0, 2.0, -50.0], [-9.0, -9.0, 9.0]], requires_grad=True)
+    loss = within_pair_rank_loss(logits, labels, mask)
+    assert torch.isclose(loss, torch.nn.functional.softplus(torch.tensor(2.0)))  # one couple: pair 0's (0, 1)
+    loss.backward()
+    assert logits.grad[0, 0] < 0 < logits.grad[0, 1] and not logits.grad[1].any() and logits.grad[0, 2] == 0
+    assert within_pair_rank_loss(logits, labels, mask & (labels > 0.5)) == 0.0  # no incompatible grasp left
+
+
+def test_rank_weight_trains_pair_items_and_is_refused_for_grasp_items(dataset, features, tmp_path):
+    config = replace(TRAIN, epochs=1, max_samples_per_epoch=None, item="pair", rank_weight=1.0,
+                     augment=AugmentConfig(rotate=False))
+    run = trainer(dataset, features, tmp_path, train=config)
+    batch = run.train_collator([run.train_set[i] for i in range(6)])
+    plain = trainer(dataset, features, tmp_path / "plain", train=replace(config, rank_weight=0.0))
+    plain.model.load_state_dict(run.model.state_dict())
+    run.model.eval(), plain.model.eval()
+    with torch.no_grad():
+        ranked, _ = run._loss(*batch)
+        balanced, _ = plain._loss(*batch)
+    assert ranked > balanced  # the ranking term is on and positive
+    with pytest.raises(FgDrakeError, match="rank_weight"):
+        replace(TRAIN, rank_weight=1.0)  # grasp items
+    with pytest.raises(FgDrakeError, match="rank_weight"):
+        replace(config, rank_weight=-0.5)
 
 
 def test_resume_continues_identically(dataset, features, tmp_path):

@@ -93,6 +93,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     train.add_argument("--item", choices=("grasp", "pair"), default="grasp",
                        help="grasp: one labelled grasp per item (the paper); pair: all labelled grasps of an "
                             "(instance, task) pair against one object encoding (~20x the labels per CPU second)")
+    train.add_argument("--rank-weight", type=float, default=0.0,
+                       help="weight of the within-pair ranking term (pair items; 0: off)")
     train.add_argument("--workers", type=int, default=0, help="DataLoader worker processes")
     train.add_argument("--seed", type=int, default=0)
     train.add_argument("--out", type=Path, default=DEFAULT_RUNS, help="runs folder")
@@ -147,9 +149,11 @@ def _train(args: argparse.Namespace) -> int:
     if args.stability_prior:
         overrides["stability_prior"] = True
         variants.append("stability")
+    if args.rank_weight:
+        variants.append(f"rank{args.rank_weight:g}")
     config = preset(args.config, tuple(args.ablation), **overrides)
     train_config = TrainConfig(seed=args.seed, num_workers=args.workers, max_samples_per_epoch=args.max_samples,
-                               item=args.item)
+                               item=args.item, rank_weight=args.rank_weight)
     if args.epochs is not None:
         train_config = replace(train_config, epochs=args.epochs)
     if args.batch_size is not None:

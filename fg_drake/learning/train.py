@@ -7,8 +7,12 @@ encoded once before the first epoch.
 Items are single grasps (``item="grasp"``, the paper's protocol) or whole pairs (``item="pair"``): every
 labelled grasp of an (instance, task) pair scored against one object encoding. With the cached-object
 (``fast``) geometry a pair costs about what one grasp does, so a CPU epoch sees ~20x more labels; the loss
-then balances positives and negatives inside each batch (half the weight each) instead of by sampling. Each epoch is seeded from (seed, epoch), so resuming from the last
-checkpoint continues exactly as an uninterrupted run would; a checkpoint is written after every epoch.
+then balances positives and negatives inside each batch (half the weight each) instead of by sampling.
+``rank_weight`` adds, for pair items, a pairwise logistic (RankNet) term over the compatible and incompatible
+grasps of the same pair: a trial needs the compatible grasp ranked above the others of its own object, while the
+balanced BCE also rewards telling pairs apart (the handle is right for most tasks and wrong for a handover).
+Each epoch is seeded from (seed, epoch), so resuming from the last checkpoint continues exactly as an
+uninterrupted run would; a checkpoint is written after every epoch.
 """
 
 from __future__ import annotations
@@ -78,11 +82,15 @@ class TrainConfig:
     seed: int = 0
     num_workers: int = 0
     item: str = "grasp"
+    rank_weight: float = 0.0
     augment: AugmentConfig = field(default_factory=AugmentConfig)
 
     def __post_init__(self) -> None:
         if self.item not in ITEMS:
             raise FgDrakeError(f"train config: item must be one of {ITEMS}, got '{self.item}'")
+        if self.rank_weight < 0.0 or (self.rank_weight > 0.0 and self.item != "pair"):
+            raise FgDrakeError(f"train config: rank_weight must be >= 0 and needs pair items, got "
+                               f"{self.rank_weight} with item '{self.item}'")
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -108,6 +116,18 @@ def learning_rate_factor(config: TrainConfig):
 def _with_defaults(recorded: dict[str, Any] | None) -> dict[str, Any] | None:
     """A recorded evaluator config with fields added since it was written at their defaults."""
     return None if recorded is None else config_to_dict(config_from_dict(recorded))
+
+
+def within_pair_rank_loss(logits: torch.Tensor, labels: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+    """Mean softplus(s_neg - s_pos) over every (compatible, incompatible) grasp couple of the same pair
+    ([B, G] logits, labels and mask); zero when no pair has both kinds."""
+    positive = mask & (labels > 0.5)
+    negative = mask & (labels <= 0.5)
+    couples = positive[:, :, None] & negative[:, None, :]
+    if not couples.any():
+        return logits.sum() * 0.0
+    margins = logits[:, :, None] - logits[:, None, :]
+    return F.softplus(-margins[couples]).mean()
 
 
 def _seed_for(*parts: int) -> int:
@@ -173,7 +193,8 @@ class Trainer:
         payload = load_checkpoint(path)
         meta = payload["meta"]
         def same_run(train_config: dict[str, Any]) -> dict[str, Any]:
-            return {k: v for k, v in train_config.items() if k != "epochs"}  # more epochs may be asked for
+            # more epochs may be asked for; fields added since the checkpoint was written take their defaults
+            return {k: v for k, v in {**TrainConfig().to_dict(), **train_config}.items() if k != "epochs"}
 
         for key, value, recorded in (
             ("method", self.method, meta.get("method")),
@@ -230,20 +251,23 @@ class Trainer:
     def _loss(self, objects: ObjectInputs, X_OG: torch.Tensor, labels: torch.Tensor, sampler_scores: torch.Tensor,
               mask: torch.Tensor | None = None) -> tuple[torch.Tensor, int]:
         """(loss, labelled grasps): plain BCE for grasp items; for pair items, BCE with positives and
-        negatives each carrying half the weight (the balance sampling gives grasp items)."""
+        negatives each carrying half the weight (the balance sampling gives grasp items), plus the ranking term
+        when ``rank_weight`` is set."""
         objects, X_OG, labels = objects.to(self.device), X_OG.to(self.device), labels.to(self.device)
         sampler_scores = sampler_scores.to(self.device)
         if mask is None:
             return F.binary_cross_entropy_with_logits(self.model(objects, X_OG, sampler_scores), labels), len(labels)
         mask = mask.to(self.device)
-        logits = self.model.score_grasps(self.model.encode_object(objects), X_OG, sampler_scores)[mask]
-        labels = labels[mask]
-        positive = labels > 0.5
+        pair_logits = self.model.score_grasps(self.model.encode_object(objects), X_OG, sampler_scores)
+        logits, flat_labels = pair_logits[mask], labels[mask]
+        positive = flat_labels > 0.5
         weights = torch.where(positive, 0.5 / positive.sum().clamp_min(1), 0.5 / (~positive).sum().clamp_min(1))
         if not positive.any() or positive.all():
-            weights = torch.full_like(labels, 1.0 / len(labels))
-        loss = (F.binary_cross_entropy_with_logits(logits, labels, reduction="none") * weights).sum()
-        return loss, len(labels)
+            weights = torch.full_like(flat_labels, 1.0 / len(flat_labels))
+        loss = (F.binary_cross_entropy_with_logits(logits, flat_labels, reduction="none") * weights).sum()
+        if self.train_config.rank_weight > 0.0:
+            loss = loss + self.train_config.rank_weight * within_pair_rank_loss(pair_logits, labels, mask)
+        return loss, len(flat_labels)
 
     def validate(self) -> dict[str, float]:
         if len(self.val_set) == 0:
