@@ -3,6 +3,9 @@
 # Heavy clutter: 6-10 objects piled in a smaller area: heavy contact and occlusion; a second viewpoint is
 # tried when the first finds no grasp on the target.
 random_seed: 113
+robot:
+  grip_force: 235.0  # N, the 2F-85's most: a tool held by its handle's end (a rolling pin, a pan) must not
+  # pivot about the fingers' axis as it rises (docs/results.md, "Grip force")
 # IK to 0.5 mm: at the default 3 mm, edge pinches of thin objects (knife, spoon) press the rounded half
 # of the handle and it squirts out (scenarios/thin_pick.yaml, docs/results.md).
 planning:

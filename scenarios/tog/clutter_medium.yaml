@@ -2,6 +2,9 @@
 # fg_drake.trials.tog_config.TogConfig; every other key is the ordinary scenario's (docs/scenario.md).
 # Medium clutter: 4-7 objects whose footprints overlap a little: they touch and partly occlude each other.
 random_seed: 112
+robot:
+  grip_force: 235.0  # N, the 2F-85's most: a tool held by its handle's end (a rolling pin, a pan) must not
+  # pivot about the fingers' axis as it rises (docs/results.md, "Grip force")
 # IK to 0.5 mm: at the default 3 mm, edge pinches of thin objects (knife, spoon) press the rounded half
 # of the handle and it squirts out (scenarios/thin_pick.yaml, docs/results.md).
 planning:

@@ -3,6 +3,9 @@
 # Commonsense rejection on classes the checkpoint has seen: every instruction pairs a held-out instance
 # (catalog ids 8-15) of a training class with a task it is not used for; success is a rejection.
 random_seed: 121
+robot:
+  grip_force: 235.0  # N, the 2F-85's most: a tool held by its handle's end (a rolling pin, a pan) must not
+  # pivot about the fingers' axis as it rises (docs/results.md, "Grip force")
 planning:
   position_tolerance: 0.0005
 trials:

@@ -4,6 +4,9 @@
 # checkpoint's test part it is not used for ("use the mug to spray"); success is a rejection. With
 # held_out_task.yaml it tells what a rejection rule costs and buys on tasks training never saw.
 random_seed: 123
+robot:
+  grip_force: 235.0  # N, the 2F-85's most: a tool held by its handle's end (a rolling pin, a pan) must not
+  # pivot about the fingers' axis as it rises (docs/results.md, "Grip force")
 planning:
   position_tolerance: 0.0005
 trials:

@@ -3,6 +3,9 @@
 # Held-out task: the test part of the tasks the checkpoint held out (never trained on, and not the validation
 # tasks that chose its epoch and threshold), so it needs a task-setting checkpoint.
 random_seed: 103
+robot:
+  grip_force: 235.0  # N, the 2F-85's most: a tool held by its handle's end (a rolling pin, a pan) must not
+  # pivot about the fingers' axis as it rises (docs/results.md, "Grip force")
 # IK to 0.5 mm: at the default 3 mm, edge pinches of thin objects (knife, spoon) press the rounded half
 # of the handle and it squirts out (scenarios/thin_pick.yaml, docs/results.md).
 planning:
