@@ -71,6 +71,11 @@ class RobotConfig:
     observe_target: list[float] = dc.field(default_factory=lambda: [0.53, 0.0, 0.0])  # where it looks, W
     velocity_scale: float = 0.5  # fraction of the published joint velocity limits used by trajectories
     grip_force: float = 60.0  # N, within the 2F-85's 20-235 N
+    # N the gripper closes with instead where the object's weight, as seen, twists the grasp about the fingers'
+    # axis by less than full_grip_torque (fg_drake.grasping.grip); 0: always grip_force
+    light_grip_force: float = 0.0
+    full_grip_torque: float = 0.3  # N m
+    nominal_density: float = 500.0  # kg/m^3 of the solid columns under the seen points (the weight's guess)
     close_speed: float = 0.1  # m/s
 
 
@@ -250,6 +255,15 @@ def validate(scenario: Scenario, path: Path | str) -> None:
         raise ScenarioError(f"{path}: robot.home_q: needs 7 joint positions, got {len(scenario.robot.home_q)}")
     if not 20.0 <= scenario.robot.grip_force <= 235.0:
         raise ScenarioError(f"{path}: robot.grip_force: {scenario.robot.grip_force} N is outside 20-235 N")
+    robot = scenario.robot
+    if robot.light_grip_force and not 20.0 <= robot.light_grip_force <= robot.grip_force:
+        raise ScenarioError(
+            f"{path}: robot.light_grip_force: {robot.light_grip_force} N must be 0 (off) or lie in 20 N to "
+            f"robot.grip_force ({robot.grip_force} N)"
+        )
+    for key in ("full_grip_torque", "nominal_density"):
+        if getattr(robot, key) <= 0:
+            raise ScenarioError(f"{path}: robot.{key}: must be positive, got {getattr(robot, key)}")
     try:
         scenario.sampler.check()
     except FgDrakeError as error:

@@ -240,7 +240,7 @@ def run_manipulation_trial(setup: TrialSetup, index: int, meshcat: Meshcat | Non
 
         t0 = time.perf_counter()
         task_setup = setup if config.sampler is None else dc.replace(setup, sampler=AntipodalSampler(config.sampler))
-        _, candidates, reason = perceive_tool(sim, task_setup, rng, scene.X_WO.translation())
+        tool_segment, candidates, reason = perceive_tool(sim, task_setup, rng, scene.X_WO.translation())
         record.details["candidates"] = len(candidates)
         if not record.record("perception", bool(candidates), reason, time.perf_counter() - t0):
             return finish_record(record, sim, wall_start)
@@ -272,7 +272,7 @@ def run_manipulation_trial(setup: TrialSetup, index: int, meshcat: Meshcat | Non
         record.choose_grasp(plan.candidate.X_WG, plan.candidate.width, plan.candidate.score)
 
         t0 = time.perf_counter()
-        ok, reason, details = execute(sim, setup, plan, "tool")
+        ok, reason, details = execute(sim, setup, plan, "tool", tool_segment.points)
         record.details.update({k: round(float(v), 5) for k, v in details.items()})
         if not record.record("action", ok, reason, time.perf_counter() - t0):
             return finish_record(record, sim, wall_start)

@@ -42,6 +42,7 @@ from fg_drake.trials.pick import (
     TrialSetup,
     arm_trajectory,
     close_seconds,
+    closing_force,
     grip_failure,
     plan_grasp,
     planning_with_obstacles,
@@ -113,6 +114,8 @@ class PlannerState:
     plan: GraspPlan | None = None
     chosen_rank: int | None = None
     action_wall_start: float = 0.0
+    grip_force: float | None = None  # N the gripper closed with, and the estimated torque (N m) that chose it
+    grip_torque: float | None = None
     closed_width: float | None = None
     held_width: float | None = None
     outcomes: tuple[Outcome, ...] = ()
@@ -273,9 +276,10 @@ class Planner(CommandSource):
 
     def _close(self, context: Context, s: PlannerState, state: State) -> PlannerState:
         now = context.get_time()
-        steps = [GripperStep(now, 0.0, self._setup.scenario.robot.grip_force)]
-        state.get_mutable_abstract_state(self._grip_index).set_value(steps)
-        return dc.replace(s, mode=Mode.CLOSE, until=now + close_seconds(self._setup))
+        force, torque = closing_force(self._setup, s.plan.candidate.X_WG, s.views[-1].ranked.target.points)
+        state.get_mutable_abstract_state(self._grip_index).set_value([GripperStep(now, 0.0, force)])
+        return dc.replace(s, mode=Mode.CLOSE, until=now + close_seconds(self._setup), grip_force=force,
+                          grip_torque=torque)
 
     def _lift(self, context: Context, s: PlannerState, state: State) -> PlannerState:
         closed = float(self.GetInputPort("gripper_width").Eval(context)[0])

@@ -21,6 +21,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.trajectories import PiecewisePolynomial
 
 from fg_drake.grasping.candidates import GraspCandidate
+from fg_drake.grasping.grip import gravity_torque, grip_force
 from fg_drake.grasping.gripper import MAX_OPENING
 from fg_drake.grasping.sampler import AntipodalSampler
 from fg_drake.perception.cloud import Intrinsics, crop, depth_to_cloud
@@ -248,6 +249,14 @@ def arm_trajectory(setup: TrialSetup, waypoints: list[np.ndarray], speed: float,
     return timed_path(setup.planning, waypoints, setup.scenario.robot.velocity_scale * speed, start)
 
 
+def closing_force(setup: TrialSetup, X_WG: np.ndarray, target_points: np.ndarray) -> tuple[float, float]:
+    """The force (N) to close with on the grasp ``X_WG`` and the estimated gravity torque (N m) that chose it,
+    from the target's seen points (fg_drake.grasping.grip)."""
+    robot = setup.scenario.robot
+    torque = gravity_torque(target_points, X_WG, setup.scenario.workspace.table_z, robot.nominal_density)
+    return grip_force(robot.light_grip_force, robot.grip_force, torque, robot.full_grip_torque), torque
+
+
 def close_seconds(setup: TrialSetup) -> float:
     """How long the fingers are given to close from fully open at the scenario's closing speed."""
     return MAX_OPENING / setup.scenario.robot.close_speed + CLOSE_MARGIN_SECONDS
@@ -286,8 +295,10 @@ def move_arm(
     sim.simulator.AdvanceTo(trajectory.end_time() + settle)
 
 
-def execute(sim: Sim, setup: TrialSetup, plan: GraspPlan, target_name: str) -> tuple[bool, str, dict]:
-    """Approach, close, lift and hold; success when the object rose and is still between the fingers."""
+def execute(sim: Sim, setup: TrialSetup, plan: GraspPlan, target_name: str,
+            target_points: np.ndarray) -> tuple[bool, str, dict]:
+    """Approach, close (with the force ``closing_force`` chooses from the target's seen points), lift and hold;
+    success when the object rose and is still between the fingers."""
     X_WO_start = sim.body_pose(target_name)
     move_arm(sim, setup, plan.to_pregrasp, TRANSFER_SPEED_SCALE)
     move_arm(sim, setup, plan.approach, APPROACH_SPEED_SCALE)
@@ -295,15 +306,18 @@ def execute(sim: Sim, setup: TrialSetup, plan: GraspPlan, target_name: str) -> t
     if pushed:
         return False, pushed, details
     now = sim.context.get_time()
-    sim.commands.set_gripper_steps(sim.context, [GripperStep(now, 0.0, setup.scenario.robot.grip_force)])
+    force, torque = closing_force(setup, plan.candidate.X_WG, target_points)
+    grip = {"grip_force": force, "grip_torque": torque}
+    sim.commands.set_gripper_steps(sim.context, [GripperStep(now, 0.0, force)])
     sim.advance(close_seconds(setup))
     closed_width = float(sim.output("gripper.measured_width")[0])
     if grip_failure(closed_width):
-        return False, grip_failure(closed_width), {"closed_width": closed_width}
+        return False, grip_failure(closed_width), {"closed_width": closed_width, **grip}
     move_arm(sim, setup, plan.lift, LIFT_SPEED_SCALE)
     sim.advance(setup.scenario.trials.hold_seconds)
     rise = sim.body_pose(target_name).translation()[2] - X_WO_start.translation()[2]
-    return hold_outcome(setup, closed_width, float(sim.output("gripper.measured_width")[0]), rise)
+    ok, why, details = hold_outcome(setup, closed_width, float(sim.output("gripper.measured_width")[0]), rise)
+    return ok, why, {**details, **grip}
 
 
 def run_pick_trial(setup: TrialSetup, index: int, meshcat: Meshcat | None = None) -> TrialRecord:
@@ -347,7 +361,7 @@ def run_pick_trial(setup: TrialSetup, index: int, meshcat: Meshcat | None = None
         record.choose_grasp(plan.candidate.X_WG, plan.candidate.width, plan.candidate.score)
 
         t0 = time.perf_counter()
-        ok, reason, details = execute(sim, setup, plan, target_name)
+        ok, reason, details = execute(sim, setup, plan, target_name, perception.target.points)
         record.details.update({k: round(float(v), 5) for k, v in details.items()})
         record.record("action", ok, reason, time.perf_counter() - t0)
     return finish_record(record, sim, wall_start)

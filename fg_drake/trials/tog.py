@@ -467,6 +467,8 @@ class _Referee:
         return True
 
     def _acted(self, s: PlannerState, ok: bool, why: str, details: dict) -> bool:
+        if s.grip_force is not None:
+            details = {**details, "grip_force": s.grip_force, "grip_torque": s.grip_torque}
         self._record.details.update({k: round(float(v), 5) for k, v in details.items()})
         self._record.record("action", ok, why, time.perf_counter() - s.action_wall_start)
         return False

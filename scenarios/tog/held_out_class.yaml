@@ -6,6 +6,8 @@ random_seed: 102
 robot:
   grip_force: 235.0  # N, the 2F-85's most: a tool held by its handle's end (a rolling pin, a pan) must not
   # pivot about the fingers' axis as it rises (docs/results.md, "Grip force")
+  light_grip_force: 60.0  # N where the seen object's weight twists the grasp less (robot.full_grip_torque):
+  # squeezed at 235 N, a peeler's or a spoon's handle turns between the pads and slips out
 # IK to 0.5 mm: at the default 3 mm, edge pinches of thin objects (knife, spoon) press the rounded half
 # of the handle and it squirts out (scenarios/thin_pick.yaml, docs/results.md).
 planning:
