@@ -33,10 +33,10 @@ def gravity_torque(points: np.ndarray, X_WG: np.ndarray, table_z: float, density
     np.maximum.at(top, inverse, points[:, 2])
     height = np.maximum(top - table_z, 0.0)
     center = np.stack([np.bincount(inverse, points[:, k], len(cells)) / count for k in (0, 1)], axis=1)
-    weight = density * COLUMN_CELL**2 * height * GRAVITY  # N per column, acting at mid-height
-    lever = np.column_stack([center - X_WG[:2, 3], table_z + height / 2 - X_WG[2, 3]])
-    # Torque of a downward force f at lever r: r x (0, 0, -f) = (-r_y f, r_x f, 0); its part along x_G.
-    torque = np.column_stack([-lever[:, 1] * weight, lever[:, 0] * weight, np.zeros(len(cells))]).sum(axis=0)
+    weight = density * COLUMN_CELL**2 * height * GRAVITY  # N per column
+    lever = center - X_WG[:2, 3]
+    # A downward force f at lever r gives r x (0, 0, -f) = (-r_y f, r_x f, 0): only the horizontal lever counts.
+    torque = np.array([-(lever[:, 1] * weight).sum(), (lever[:, 0] * weight).sum(), 0.0])
     return float(abs(torque @ X_WG[:3, 0]))
 
 
