@@ -178,15 +178,14 @@ def test_a_whole_grasp_goes_through_every_mode(setup, scene):
     assert sim.body_pose(objects[0].name).translation()[2] - z_start > setup.scenario.trials.lift_success_height
 
 
-@pytest.mark.parametrize("full_torque, expected", [(100.0, "light"), (1e-9, "full")])
-def test_the_close_squeezes_with_the_force_the_seen_weight_calls_for(setup, scene, full_torque, expected):
+@pytest.mark.parametrize("full_torque, force", [(100.0, 40.0), (1e-9, 120.0)])  # the light force, the full one
+def test_the_close_squeezes_with_the_force_the_seen_weight_calls_for(setup, scene, full_torque, force):
     """A light force unless the target's guessed weight twists the grasp by ``robot.full_grip_torque`` or more."""
     robot = dc.replace(setup.scenario.robot, grip_force=120.0, light_grip_force=40.0, full_grip_torque=full_torque)
     light_setup = dc.replace(setup, scenario=dc.replace(setup.scenario, robot=robot))
     sim, planner = planner_sim(light_setup, scene, ranked_from(scene[2], scene[2].candidates[:5]))
     run_until(sim, planner, {Mode.LIFT, *TERMINAL}, 40.0)
     state = planner.state(sim.context)
-    force = {"light": 40.0, "full": 120.0}[expected]
     assert state.mode is Mode.LIFT and state.grip_force == force and state.grip_torque > 0.0
     assert planner.GetOutputPort("gripper_force").Eval(planner.GetMyContextFromRoot(sim.context))[0] == force
 
