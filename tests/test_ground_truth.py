@@ -8,7 +8,7 @@ import trimesh
 
 from fg_drake.errors import FgDrakeError
 from fg_drake.grasping import gripper
-from fg_drake.grasping.ground_truth import GraspLabeler, TablePlane, label_grasp
+from fg_drake.grasping.ground_truth import GraspContact, GraspLabeler, TablePlane, label_grasp
 from fg_drake.objects.catalog import generate
 from fg_drake.objects.custom import load_custom_object
 from fg_drake.objects.model import AnnotatedObject
@@ -119,6 +119,18 @@ def test_mug_handle_is_for_drinking_and_the_body_for_handing_over(catalog):
     handover = label_grasp(mug, on_body, 0.085, "handover", table=TablePlane.level(0.0))
     assert handover.stable and handover.touched_parts == {"body"}, handover.reason
     assert handover.positive, handover.reason
+
+
+def test_an_unstable_close_on_the_right_part_is_compatible_not_positive(catalog):
+    """The trials judge perception by the parts and leave the hold to physics; the dataset needs both."""
+    labeler = GraspLabeler(catalog.generate("mug", 0))
+    slanted = "pad +x contact normal 40 deg off the closing axis (outside the friction cone)"
+    on_body = GraspContact(False, slanted, frozenset({"body"}), 0.08, np.zeros((0, 3)))
+    handover, drink = labeler.label(on_body, "handover"), labeler.label(on_body, "drink")
+    assert handover.compatible and not handover.positive and handover.reason == slanted
+    assert not drink.compatible and "not a part to hold for drink" in drink.part_reason
+    nothing = GraspContact(False, "pad +x closes on nothing", frozenset(), 0.0, np.zeros((0, 3)))
+    assert labeler.label(nothing, "handover").part_reason == "pad +x closes on nothing"
 
 
 def test_no_grasp_on_a_hammer_is_positive_for_pour(catalog):

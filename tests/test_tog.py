@@ -255,7 +255,7 @@ def test_compare_pairs_runs_trial_by_trial_and_tests_the_split(tmp_path, capsys)
 
 
 def judged_trial(k: int, compatible: bool, rows: list, **details) -> TrialRecord:
-    """A grounded trial's record with its labelled candidates ([task score, sampler score, positive])."""
+    """A grounded trial's record with its labelled candidates ([task score, sampler score, compatible])."""
     result = record(k, None)
     result.stages = {"grounding": StageOutcome(True), "perception": StageOutcome(True)}
     result.details.update({"compatible": compatible, "candidates": len(rows), "ranked_candidates": rows, **details})
@@ -393,6 +393,8 @@ def test_a_trial_told_to_end_after_perception_succeeds_there_and_the_tally_says_
     assert list(result.stages) == ["grounding", "perception"], result.stages
     assert result.success and result.details["ended_after"] == "perception"
     assert result.chosen_grasp is None and result.details["first_compatible_rank"] == 1
+    top = result.details["ranked_candidates"][0]  # [task score, stability, compatible, stable]
+    assert len(top) == 4 and top[2] == 1 and result.details["top_stable"] == bool(top[3])
     failed = dc.replace(record(1, "perception", "touches handle"), setting=result.setting)
     summary = tally([result, failed])["test/tag"]
     assert (summary["success"], summary["ended_after"]) == (1, {"perception": 1})

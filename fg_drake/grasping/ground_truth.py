@@ -4,8 +4,10 @@ The close is simulated geometrically, once per grasp: each pad moves along x_G t
 cast over its area hit the object; the hits give each pad's contact patch and the parts it lies on. A grasp
 is *stable* when the hand (palm, fingers, pads at the opening width) is free of the object and the table,
 both pads touch, the closed gap stays positive and the contacts are antipodal within the friction cone. It is
-*positive* for a task when it is stable and the pads touch only parts the class's task rule lets the hand
-hold (``rule.grasp``) and none it must leave free (``rule.free``). Task rules come from
+*compatible* with a task when the pads touch only parts the class's task rule lets the hand hold
+(``rule.grasp``) and none it must leave free (``rule.free``), and *positive* when it is also stable: the
+dataset's label. The TOG trials judge their perception stage by compatibility and leave stability to physics,
+as the paper's real-robot stages do (a person judges the part, the lift judges the hold). Task rules come from
 :func:`fg_drake.objects.annotations.task_rule`; applying them is cheap, so one grasp's geometry serves all
 56 tasks.
 """
@@ -77,14 +79,16 @@ class GraspContact:
 
 @dataclass(frozen=True)
 class GraspLabel:
-    """A grasp's label for one task: positive means stable and on the parts the task needs."""
+    """A grasp's label for one task: positive means stable and on the parts the task needs (compatible)."""
 
     task: str
     positive: bool
     stable: bool
-    reason: str
+    reason: str  # why positive or not: the close's failure first, else the parts'
     touched_parts: frozenset[str]
     closed_width: float
+    compatible: bool  # the pads touch only parts the task lets the hand hold, however stable the close
+    part_reason: str  # why compatible or not (the close's failure where the pads touch nothing)
 
 
 def _o3d_scene(meshes: list[trimesh.Trimesh]) -> tuple[o3d.t.geometry.RaycastingScene, list[int]]:
@@ -239,31 +243,33 @@ class GraspLabeler:
 
     def label(self, contact: GraspContact, task: str) -> GraspLabel:
         """Apply the class's rule for ``task`` to a closed grasp."""
+        compatible, part_reason = self._parts_verdict(contact, task)
+        return GraspLabel(task, contact.stable and compatible, contact.stable,
+                          part_reason if contact.stable else contact.reason, contact.touched_parts,
+                          contact.closed_width, compatible, part_reason)
+
+    def _parts_verdict(self, contact: GraspContact, task: str) -> tuple[bool, str]:
+        """Whether the pads touch only the parts the class's rule for ``task`` lets the hand hold, and why."""
         if task not in TASKS:
             raise FgDrakeError(f"unknown task '{task}' (not one of the {len(TASKS)} TaskGrasp tasks)")
-
-        def result(positive: bool, reason: str) -> GraspLabel:
-            return GraspLabel(
-                task, positive, contact.stable, reason, contact.touched_parts, contact.closed_width
-            )
-
-        if not contact.stable:
-            return result(False, contact.reason)
+        if not contact.touched_parts:
+            return False, contact.reason
         if not self.obj.annotated:
-            return result(False, "object has no part annotation")
+            return False, "object has no part annotation"
         table = default_table()
         if self.obj.class_name not in table.rules:
-            return result(False, f"class '{self.obj.class_name}' has no task annotation")
+            return False, f"class '{self.obj.class_name}' has no task annotation"
         rule = table.task_rule(self.obj.class_name, task)
         if rule is None:
-            return result(False, f"{self.obj.class_name} is not used to {task}")
+            return False, f"{self.obj.class_name} is not used to {task}"
         free = contact.touched_parts & set(rule.free)
         if free:
-            return result(False, f"touches {', '.join(sorted(free))}, which {task} needs free")
+            return False, f"touches {', '.join(sorted(free))}, which {task} needs free"
         outside = contact.touched_parts - set(rule.grasp)
         if outside:
-            return result(False, f"touches {', '.join(sorted(outside))}, not a part to hold for {task}")
-        return result(True, f"stable grasp on {', '.join(sorted(contact.touched_parts))}: {rule.why}")
+            return False, f"touches {', '.join(sorted(outside))}, not a part to hold for {task}"
+        held = ", ".join(sorted(contact.touched_parts))
+        return True, (f"stable grasp on {held}: {rule.why}" if contact.stable else f"on {held}: {rule.why}")
 
     def label_tasks(
         self,

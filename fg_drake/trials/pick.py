@@ -365,7 +365,6 @@ def run_pick_trial(setup: TrialSetup, index: int, meshcat: Meshcat | None = None
         record.details.update({k: round(float(v), 5) for k, v in details.items()})
         record.record("action", ok, reason, time.perf_counter() - t0)
     return finish_record(record, sim, wall_start)
-    return finish_record(record, sim, wall_start)
 
 
 def finish_record(record: TrialRecord, sim: Sim, wall_start: float) -> TrialRecord:

@@ -42,7 +42,8 @@ def _ranking_census(entry: dict, record: TrialRecord) -> None:
     rank = details["first_compatible_rank"]
     key = "none offered" if rank is None else "ranked first" if rank == 1 else "ranked lower"
     entry["ranking"][key] += 1
-    rows = np.asarray(details.get("ranked_candidates", []), dtype=float).reshape(-1, 3)
+    rows = [row[:3] for row in details.get("ranked_candidates", [])]  # older runs: 3 columns, the third compatible and stable
+    rows = np.asarray(rows, dtype=float).reshape(-1, 3)
     if len(rows):
         for name in RERANKINGS:
             score = rows[:, 1] if name == "stability" else ranking_scores(name, rows[:, 0], rows[:, 1])

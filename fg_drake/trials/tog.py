@@ -6,8 +6,10 @@ Planner state machine (fg_drake.systems.planner) that commands the station, whil
 monitor) scores four stages against ground truth as the Planner reaches them and stops at the first failure:
 
 - grounding: the segment the system chose is an object of the named class (the label image says so);
-- perception: the top-ranked grasp is task-compatible by ground truth (fg_drake.grasping.ground_truth); for an
-  object-task pair the class is not used for, a rejection is the correct answer ("rejected");
+- perception: the top-ranked grasp is task-compatible by ground truth (fg_drake.grasping.ground_truth: its pads
+  touch only the parts the task lets the hand hold); for an object-task pair the class is not used for, a
+  rejection is the correct answer ("rejected"). Whether the grasp holds is the action stage's to say, in
+  physics, as in the paper's real-robot stages; the geometric close's verdict is recorded (``top_stable``);
 - planning: a plan reaches one of the candidates, tried best first (by ``tog.ranking``), at most
   ``planning.max_grasp_attempts``; with ``tog.rejection: score`` only those the evaluator finds compatible (task
   score >= the reject threshold: the scenario's, or the checkpoint's calibrated one);
@@ -426,7 +428,8 @@ class _Referee:
             return False
         if ranked.reject or label is None:
             return record.record("perception", False, ranked.reason, seconds)
-        return record.record("perception", label.positive, "" if label.positive else label.reason, seconds)
+        record.details.update(top_stable=label.stable, top_close=label.reason if not label.stable else "stable")
+        return record.record("perception", label.compatible, "" if label.compatible else label.part_reason, seconds)
 
     def _feasibility(self) -> None:
         """Record whether any task-compatible grasp exists for the target as it now lies (ground truth, whatever
@@ -442,16 +445,17 @@ class _Referee:
     def _census(self, ranked: RankedGrasps, owner: str) -> GraspLabel:
         """Label every ranked candidate by ground truth and record them with the best task score (the one the
         reject threshold reads), rejected and incompatible trials included, so `fg-drake rejection` can tell
-        offline what another threshold would have kept; returns the top candidate's label."""
+        offline what another threshold would have kept; returns the top candidate's label. Each row of
+        ``ranked_candidates`` is [task score, stability, compatible, stable by the geometric close]."""
         X_BW = self._sim.body_pose(owner).inverse()
         labels = [label_grasp(self._by_name[owner].annotated, (X_BW @ RigidTransform(c.X_WG)).GetAsMatrix4(), c.width,
                               self._draw.task) for c in ranked.candidates]
-        positive = [rank for rank, candidate_label in enumerate(labels, start=1) if candidate_label.positive]
+        compatible = [rank for rank, candidate_label in enumerate(labels, start=1) if candidate_label.compatible]
         self._record.details.update(
             top_score=round(float(ranked.scores[0]), 4), best_task_score=round(float(ranked.task_scores.max()), 4),
-            top_parts=sorted(labels[0].touched_parts), compatible_candidates=len(positive),
-            first_compatible_rank=positive[0] if positive else None,
-            ranked_candidates=[[round(float(t), 4), round(float(c.score), 4), int(lab.positive)]
+            top_parts=sorted(labels[0].touched_parts), compatible_candidates=len(compatible),
+            first_compatible_rank=compatible[0] if compatible else None,
+            ranked_candidates=[[round(float(t), 4), round(float(c.score), 4), int(lab.compatible), int(lab.stable)]
                                for t, c, lab in zip(ranked.task_scores, ranked.candidates, labels)])
         return labels[0]
 
