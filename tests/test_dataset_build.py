@@ -91,6 +91,20 @@ def test_labels_follow_the_annotation_table(built):
         assert contact.stable and contact.touched_parts == {"handle"}
 
 
+def test_part_labels_add_the_grasps_on_the_right_parts_that_the_close_calls_unstable(built):
+    root, _ = built
+    _, loaded = shards(root)
+    for shard in loaded:
+        assert (shard.part_labels[shard.labels == 1] == 1).all()
+        assert (shard.part_labels[:, ~shard.compatible] == 0).all()
+    mug = next(s for s in loaded if s.instance_id == "mug_000")
+    labeler = labeler_for(generate("mug", 0))
+    for g, t in zip(*np.nonzero(mug.part_labels != mug.labels)):
+        contact = labeler.contact(mug.X_OG[g], float(mug.widths[g]))
+        assert not contact.stable and contact.touched_parts, contact.reason
+        assert labeler.label(contact, TASKS[t]).compatible
+
+
 def test_rerun_skips_finished_and_rebuilds_a_corrupt_shard(built):
     root, _ = built
     index, before = shards(root)

@@ -18,7 +18,7 @@ from learning_doubles import (
 
 from fg_drake.errors import FgDrakeError
 from fg_drake.learning.checkpoint import load_checkpoint
-from fg_drake.learning.dataset_format import read_index, read_shard, write_shard
+from fg_drake.learning.dataset_format import read_index, read_shard, write_index, write_shard
 from fg_drake.learning.evaluate import evaluate_all, evaluate_split, model_from_checkpoint, percent, run_dir
 from fg_drake.learning.samples import AugmentConfig, ShardStore
 from fg_drake.learning.splits import Split, check_split, items, load_split, make_splits
@@ -219,6 +219,32 @@ def test_corrupt_or_missing_shard_is_named(dataset, tmp_path):
     bad.labels = bad.labels[:, :2]
     with pytest.raises(FgDrakeError, match="task columns"):
         write_shard(copy, bad)
+
+
+def test_part_labels_replace_the_labels_and_a_shard_without_them_is_named(dataset, features, tmp_path):
+    """`--labels parts` trains and scores against part_labels; a shard built before them still reads its
+    positive labels, and asking it for part labels is an error naming the file."""
+    index = read_index(dataset)
+    positive, parts = ShardStore(index)[0], ShardStore(index, "parts")[0]
+    assert (parts.labels == positive.part_labels).all() and (parts.labels != positive.labels).any()
+    assert (parts.labels[positive.labels == 1] == 1).all()
+    on_parts = trainer(dataset, features, tmp_path / "parts", train=replace(TRAIN, labels="parts"))
+    assert on_parts.train_set.labels().sum() > trainer(dataset, features, tmp_path).train_set.labels().sum()
+    assert on_parts.meta()["train_config"]["labels"] == "parts"
+    rng = np.random.default_rng(0)
+    old = tmp_path / "old"
+    write_index(old, index.tasks, [write_shard(old, replace(synthetic_shard("mug", "mug_0", rng), part_labels=None))])
+    assert ShardStore(read_index(old))[0].part_labels is None
+    with pytest.raises(FgDrakeError, match=f"{old / 'shards'}.*part_labels"):
+        ShardStore(read_index(old), "parts")[0]
+    with pytest.raises(FgDrakeError, match="labels 'stable'"):
+        ShardStore(index, "stable")
+    with pytest.raises(FgDrakeError, match="labels must be one of"):
+        replace(TRAIN, labels="stable")
+    losing = synthetic_shard("mug", "mug_1", rng)
+    losing.part_labels = np.zeros_like(losing.labels)  # drops the positives
+    with pytest.raises(FgDrakeError, match="part_labels"):
+        write_shard(tmp_path / "bad", losing)
 
 
 def test_corrupt_or_missing_checkpoint_is_named(dataset, features, tmp_path):

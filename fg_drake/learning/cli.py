@@ -9,6 +9,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from fg_drake.learning.baselines import LEARNED
+from fg_drake.learning.dataset_format import LABEL_KINDS
 from fg_drake.learning.evaluator import ABLATIONS, PRESETS, preset
 from fg_drake.learning.splits import NUM_FOLDS, PARTS, SETTINGS
 from fg_drake.learning.text_features import TextFeatures
@@ -95,6 +96,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                             "(instance, task) pair against one object encoding (~20x the labels per CPU second)")
     train.add_argument("--rank-weight", type=float, default=0.0,
                        help="weight of the within-pair ranking term (pair items; 0: off)")
+    train.add_argument("--labels", choices=LABEL_KINDS, default="positive",
+                       help="grasp labels to train on: positive (stable by the labeller's close and on the task's "
+                       "parts, the default) or parts (on the task's parts, however stable the close)")
     train.add_argument("--workers", type=int, default=0, help="DataLoader worker processes")
     train.add_argument("--seed", type=int, default=0)
     train.add_argument("--out", type=Path, default=DEFAULT_RUNS, help="runs folder")
@@ -109,6 +113,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     evaluate.add_argument("--methods", nargs="+", default=None, help="run labels to include (default: all)")
     evaluate.add_argument("--part", choices=PARTS, default="test",
                           help="the split part scored: test (default), val (what picked the epochs) or train")
+    evaluate.add_argument("--labels", choices=LABEL_KINDS, default="positive",
+                          help="grasp labels the scores are ranked against (see train --labels)")
     evaluate.add_argument("--out", type=Path, default=None, help="output folder (default: RUNS/evaluation)")
     _add_text_arguments(evaluate)
     evaluate.set_defaults(func=_evaluate)
@@ -151,9 +157,11 @@ def _train(args: argparse.Namespace) -> int:
         variants.append("stability")
     if args.rank_weight:
         variants.append(f"rank{args.rank_weight:g}")
+    if args.labels != "positive":
+        variants.append(args.labels)
     config = preset(args.config, tuple(args.ablation), **overrides)
     train_config = TrainConfig(seed=args.seed, num_workers=args.workers, max_samples_per_epoch=args.max_samples,
-                               item=args.item, rank_weight=args.rank_weight)
+                               item=args.item, rank_weight=args.rank_weight, labels=args.labels)
     if args.epochs is not None:
         train_config = replace(train_config, epochs=args.epochs)
     if args.batch_size is not None:
@@ -179,7 +187,7 @@ def _evaluate(args: argparse.Namespace) -> int:
     features, knowledge, instruction = _text_setup(args, args.runs / ".text_cache")
     out = args.out or args.runs / "evaluation"
     evaluate_all(args.dataset, args.runs, out, features, knowledge, instruction, tuple(args.settings),
-                 tuple(args.folds), args.methods, device=args.device, part=args.part)
+                 tuple(args.folds), args.methods, device=args.device, part=args.part, grasp_labels=args.labels)
     print(f"results, map.png and precision-recall plots in {out}")
     return 0
 

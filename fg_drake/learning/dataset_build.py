@@ -249,10 +249,13 @@ def build_instance(job: Job, config: BuildConfig, tasks: tuple[str, ...] = TASKS
         chosen += _grasps(fused, fused_normals, config.grasps - len(chosen), draws, taken)
     labeler = labeler_for(obj)
     labels = np.zeros((len(chosen), len(tasks)), dtype=np.int8)
+    part_labels = np.zeros_like(labels)
     for g, (candidate, table_z) in enumerate(chosen):
         table_plane = None if table_z is None else TablePlane.level(table_z)  # topped-up grasps: no table
         contact = labeler.contact(candidate.X_WG, candidate.width, table_plane)
-        labels[g] = [labeler.label(contact, task).positive for task in tasks]
+        verdicts = [labeler.label(contact, task) for task in tasks]
+        labels[g] = [verdict.positive for verdict in verdicts]
+        part_labels[g] = [verdict.compatible for verdict in verdicts]
     table = default_table()
     compatible = np.array(
         [obj.class_name in table.rules and table.task_rule(obj.class_name, task) is not None for task in tasks]
@@ -273,6 +276,7 @@ def build_instance(job: Job, config: BuildConfig, tasks: tuple[str, ...] = TASKS
         widths=np.array([c.width for c, _ in chosen], dtype=np.float32),
         sampler_scores=np.array([c.score for c, _ in chosen], dtype=np.float32),
         labels=labels,
+        part_labels=part_labels,
         compatible=compatible,
     )
 

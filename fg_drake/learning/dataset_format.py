@@ -61,8 +61,11 @@ class InstanceShard:
     clouds concatenated; partial_offsets: [V + 1] int64, view v is partial_points[offsets[v]:offsets[v+1]].
     rgb: [K, H, W, 3] uint8 square object crops; intrinsics: [K, 3, 3] of the crops; X_OC: [K, 4, 4] camera
     poses. X_OG: [G, 4, 4] grasps; widths: [G] opening (m); sampler_scores: [G] the sampler's own score.
-    labels: [G, T] int8 (1 task-compatible, 0 not, -1 unlabelled) with T = len(tasks); compatible: [T] bool,
-    whether the object-task pair is compatible at all (incompatible pairs have only negative grasps).
+    labels: [G, T] int8 (1 positive: stable by the labeller's close and on the task's parts, 0 not, -1
+    unlabelled) with T = len(tasks); compatible: [T] bool, whether the object-task pair is compatible at all
+    (incompatible pairs have only negative grasps). part_labels: [G, T] int8, 1 where the grasp's pads touch only
+    the task's parts however stable the close (what a TOG trial's perception stage asks); None in shards built
+    before 2026-12-22.
     """
 
     class_name: str
@@ -79,6 +82,7 @@ class InstanceShard:
     sampler_scores: np.ndarray
     labels: np.ndarray
     compatible: np.ndarray
+    part_labels: np.ndarray | None = None
 
     def partial_cloud(self, view: int) -> np.ndarray:
         """The single-view cloud of one camera view."""
@@ -104,6 +108,9 @@ _ARRAY_SPECS: dict[str, tuple[np.dtype, tuple[int | None, ...]]] = {
 }
 
 
+LABEL_KINDS = ("positive", "parts")  # which grasp labels training and evaluation read: labels or part_labels
+
+
 def _shape_ok(shape: tuple[int, ...], expected: tuple[int | None, ...]) -> bool:
     return len(shape) == len(expected) and all(e is None or s == e for s, e in zip(shape, expected))
 
@@ -125,6 +132,8 @@ def validate_shard(shard: InstanceShard, where: str) -> None:
         (len(shard.rgb) == len(shard.intrinsics) == len(shard.X_OC), "rgb, intrinsics and X_OC differ in views"),
         (len(shard.fused_cloud) > 0, "fused_cloud is empty"),
         (np.isin(shard.labels, (UNLABELLED, 0, 1)).all(), "labels may only hold -1, 0 or 1"),
+        (shard.part_labels is None or _part_labels_ok(shard),
+         "part_labels must be int8 like labels, unlabelled where labels are, and 1 wherever labels are"),
         (
             len(shard.partial_offsets) >= 1
             and shard.partial_offsets[0] == 0
@@ -139,6 +148,13 @@ def validate_shard(shard: InstanceShard, where: str) -> None:
             raise FgDrakeError(f"{where}: {message}")
 
 
+def _part_labels_ok(shard: InstanceShard) -> bool:
+    parts, labels = shard.part_labels, shard.labels
+    if not isinstance(parts, np.ndarray) or parts.dtype != np.int8 or parts.shape != labels.shape:
+        return False
+    return bool(((parts == UNLABELLED) == (labels == UNLABELLED)).all() and (parts[labels == 1] == 1).all())
+
+
 def shard_path(root: Path, record: InstanceRecord) -> Path:
     return Path(root) / record.shard
 
@@ -151,6 +167,8 @@ def write_shard(root: Path, shard: InstanceShard) -> InstanceRecord:
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(path.name + ".tmp.npz")
     arrays = {name: getattr(shard, name) for name in _ARRAY_SPECS}
+    if shard.part_labels is not None:
+        arrays["part_labels"] = shard.part_labels
     np.savez_compressed(
         tmp,
         class_name=np.array(shard.class_name),
@@ -180,6 +198,7 @@ def read_shard(root: Path, record: InstanceRecord, tasks: tuple[str, ...] | None
                 instance_id=str(data["instance_id"]),
                 tasks=tuple(str(t) for t in data["tasks"]),
                 **{name: data[name] for name in _ARRAY_SPECS},
+                part_labels=data.get("part_labels"),
             )
     except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as error:
         raise FgDrakeError(f"shard {path} is corrupt: {error}") from error

@@ -148,11 +148,11 @@ def summarise(per_fold: dict[str, dict[str, dict[int, dict[str, float]]]]) -> di
 def evaluate_all(dataset: Path, runs: Path, out: Path, features: TextFeatures, knowledge: KnowledgeSource,
                  instruction: InstructionFn, settings: tuple[str, ...] = SETTINGS,
                  folds: tuple[int, ...] = tuple(range(NUM_FOLDS)), labels: list[str] | None = None,
-                 device: str = "cpu", part: str = "test") -> dict[str, Any]:
-    """Evaluate every run (and TAG) per setting and fold on one part of each split (the test part unless told);
-    write results.json, map.png, pr_<setting>.png."""
+                 device: str = "cpu", part: str = "test", grasp_labels: str = "positive") -> dict[str, Any]:
+    """Evaluate every run (and TAG) per setting and fold on one part of each split (the test part unless told),
+    against the ``grasp_labels`` kind of label; write results.json, map.png, pr_<setting>.png."""
     index = read_index(dataset)
-    store = ShardStore(index)
+    store = ShardStore(index, grasp_labels)
     per_fold: dict[str, dict[str, dict[int, dict[str, float]]]] = defaultdict(lambda: defaultdict(dict))
     pooled: dict[str, dict[str, list[ScoredPair]]] = defaultdict(lambda: defaultdict(list))
     for setting in settings:
@@ -167,7 +167,7 @@ def evaluate_all(dataset: Path, runs: Path, out: Path, features: TextFeatures, k
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     per_fold_plain = {k: {s: dict(v) for s, v in d.items()} for k, d in per_fold.items()}
-    result = {"part": part, "summary": summary, "per_fold": per_fold_plain}
+    result = {"part": part, "labels": grasp_labels, "summary": summary, "per_fold": per_fold_plain}
     (out / "results.json").write_text(json.dumps(result, indent=1))
     print_table(summary, settings, part)
     plot_map(summary, settings, out / "map.png", part)

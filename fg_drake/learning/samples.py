@@ -9,7 +9,7 @@ and a resumed run continues identically whatever the number of workers.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Protocol
 
 import numpy as np
@@ -17,8 +17,16 @@ import torch
 from scipy.spatial.transform import Rotation
 from torch.utils.data import Dataset
 
+from fg_drake.errors import FgDrakeError
 from fg_drake.learning.baselines import KnownConcepts
-from fg_drake.learning.dataset_format import UNLABELLED, DatasetIndex, InstanceShard, read_shard
+from fg_drake.learning.dataset_format import (
+    LABEL_KINDS,
+    UNLABELLED,
+    DatasetIndex,
+    InstanceShard,
+    read_shard,
+    shard_path,
+)
 from fg_drake.learning.evaluator import EvaluatorConfig, ObjectInputs
 from fg_drake.learning.text_features import TextFeatures
 
@@ -116,15 +124,29 @@ def augment(points: np.ndarray, X_OG: np.ndarray, config: AugmentConfig, rng: np
 
 
 class ShardStore:
-    """Shards loaded once and kept (a SimTaskGrasp instance is well under a megabyte)."""
+    """Shards loaded once and kept (a SimTaskGrasp instance is well under a megabyte).
 
-    def __init__(self, index: DatasetIndex) -> None:
-        self.index = index
+    With ``labels="parts"`` each shard's ``labels`` are its ``part_labels`` (on the task's parts, however
+    stable the labeller's close), so that everything downstream trains and scores against them unchanged.
+    """
+
+    def __init__(self, index: DatasetIndex, labels: str = "positive") -> None:
+        if labels not in LABEL_KINDS:
+            raise FgDrakeError(f"labels '{labels}' is not one of {', '.join(LABEL_KINDS)}")
+        self.index, self.labels = index, labels
         self._shards: dict[int, InstanceShard] = {}
 
     def __getitem__(self, position: int) -> InstanceShard:
         if position not in self._shards:
-            self._shards[position] = read_shard(self.index.root, self.index.instances[position], self.index.tasks)
+            record = self.index.instances[position]
+            shard = read_shard(self.index.root, record, self.index.tasks)
+            if self.labels == "parts":
+                if shard.part_labels is None:
+                    raise FgDrakeError(f"shard {shard_path(self.index.root, record)} has no part_labels (built before "
+                                       "2026-12-22): rebuild the dataset with `fg-drake dataset build` for labels "
+                                       "'parts'")
+                shard = replace(shard, labels=shard.part_labels)
+            self._shards[position] = shard
         return self._shards[position]
 
 

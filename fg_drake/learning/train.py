@@ -31,7 +31,7 @@ from torch.utils.data import DataLoader, WeightedRandomSampler
 from fg_drake.errors import FgDrakeError
 from fg_drake.learning.baselines import build_model
 from fg_drake.learning.checkpoint import load_checkpoint, save_checkpoint
-from fg_drake.learning.dataset_format import read_index
+from fg_drake.learning.dataset_format import LABEL_KINDS, read_index
 from fg_drake.learning.evaluate import CHECKPOINT_NAME, score_pairs
 from fg_drake.learning.evaluator import (
     EvaluatorConfig,
@@ -83,11 +83,14 @@ class TrainConfig:
     num_workers: int = 0
     item: str = "grasp"
     rank_weight: float = 0.0
+    labels: str = "positive"  # the grasp labels trained on: positive or parts (dataset_format.LABEL_KINDS)
     augment: AugmentConfig = field(default_factory=AugmentConfig)
 
     def __post_init__(self) -> None:
         if self.item not in ITEMS:
             raise FgDrakeError(f"train config: item must be one of {ITEMS}, got '{self.item}'")
+        if self.labels not in LABEL_KINDS:
+            raise FgDrakeError(f"train config: labels must be one of {LABEL_KINDS}, got '{self.labels}'")
         if self.rank_weight < 0.0 or (self.rank_weight > 0.0 and self.item != "pair"):
             raise FgDrakeError(f"train config: rank_weight must be >= 0 and needs pair items, got "
                                f"{self.rank_weight} with item '{self.item}'")
@@ -149,7 +152,7 @@ class Trainer:
         index = read_index(dataset)
         split = load_split(index, setting, fold)
         self.held_out = {"val": list(split.val), "test": list(split.test)}
-        self.store = ShardStore(index)
+        self.store = ShardStore(index, train_config.labels)
         train_pairs = items(split, index, "train")
         self.known = known_concepts(self.store, train_pairs)
         texts = dataset_texts(self.store, knowledge, instruction, features, config,
