@@ -16,5 +16,6 @@ python3.11 -m venv .venv 2>/dev/null || python3 -m venv .venv
 python -m pip install -q --upgrade pip
 # torch==2.13.0 resolves to the CPU build on this machine's local index; install it first so nothing pulls CUDA.
 python -m pip install -q torch==2.13.0
-python -m pip install -q -e ".[dev]"
+# constraints.txt: the versions docs/results.md was measured with, so that trials rerun elsewhere repeat them.
+python -m pip install -q -c constraints.txt -e ".[dev]"
 echo "fg_drake is installed in .venv: activate it with '. .venv/bin/activate'"
