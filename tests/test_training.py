@@ -241,6 +241,11 @@ def test_part_labels_replace_the_labels_and_a_shard_without_them_is_named(datase
         ShardStore(index, "stable")
     with pytest.raises(FgDrakeError, match="labels must be one of"):
         replace(TRAIN, labels="stable")
+    cut = positive.with_tasks(["cut", "pour"])  # every per-task array follows the columns
+    assert cut.tasks == ("cut", "pour") and (cut.part_labels[:, 1] == positive.part_labels[:, 0]).all()
+    assert (cut.labels[:, 0] == positive.labels[:, 1]).all() and cut.compatible[1] == positive.compatible[0]
+    with pytest.raises(FgDrakeError, match="no task columns"):
+        positive.with_tasks(["juggle"])
     losing = synthetic_shard("mug", "mug_1", rng)
     losing.part_labels = np.zeros_like(losing.labels)  # drops the positives
     with pytest.raises(FgDrakeError, match="part_labels"):

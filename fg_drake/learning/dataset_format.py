@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import json
 import zipfile
-from dataclasses import dataclass
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -91,6 +92,16 @@ class InstanceShard:
     @property
     def num_views(self) -> int:
         return len(self.partial_offsets) - 1
+
+    def with_tasks(self, tasks: Sequence[str]) -> InstanceShard:
+        """The shard cut down to ``tasks`` (some of its own, in that order); every per-task array follows."""
+        missing = [task for task in tasks if task not in self.tasks]
+        if missing:
+            raise FgDrakeError(f"shard of {self.instance_id} has no task columns {missing}")
+        columns = [self.tasks.index(task) for task in tasks]
+        parts = None if self.part_labels is None else self.part_labels[:, columns]
+        return replace(self, tasks=tuple(tasks), labels=self.labels[:, columns], compatible=self.compatible[columns],
+                       part_labels=parts)
 
 
 _ARRAY_SPECS: dict[str, tuple[np.dtype, tuple[int | None, ...]]] = {
