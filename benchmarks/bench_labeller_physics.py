@@ -33,7 +33,10 @@ from bench_sampler_stability import CLASSES
 from fg_drake.grasping.candidates import GraspCandidate
 from fg_drake.grasping.ground_truth import GraspContact, labeler_for
 from fg_drake.scenario import ObjectConfig, Scenario, load_scenario
+from fg_drake.station.scene_objects import SceneObject
 from fg_drake.trials.pick import (
+    Perception,
+    Sim,
     TrialSetup,
     build_sim,
     draw_scene,
@@ -66,29 +69,32 @@ def object_scenario(base: Scenario, class_name: str, instance: int) -> Scenario:
     return dc.replace(base, objects=[obj], trials=dc.replace(base.trials, objects_per_trial=1))
 
 
-def held(setup: TrialSetup, seed: int, candidate: GraspCandidate, segments, camera) -> tuple[bool | None, str]:
-    """Execute ``candidate`` in a fresh simulation of the scene the seed draws: (held, why); None if unplanned."""
+def settled_scene(setup: TrialSetup, seed: int) -> tuple[Sim, SceneObject, np.random.Generator]:
+    """The simulation of the scene the seed draws, settled on the table; its target; the rng drawn so far."""
     rng = np.random.default_rng(seed)
     objects, poses = draw_scene(setup, rng)
     sim = build_sim(setup, objects, poses)
     sim.advance(setup.scenario.trials.settle_seconds)
-    plan, reason = plan_grasp(setup, candidate, planning_with_obstacles(setup, segments, camera))
+    return sim, objects[0], rng
+
+
+def held(setup: TrialSetup, seed: int, candidate: GraspCandidate, perception: Perception) -> tuple[bool | None, str]:
+    """Execute ``candidate`` in a fresh simulation of the scene the seed draws: (held, why); None if unplanned."""
+    sim, target, _ = settled_scene(setup, seed)
+    planning = planning_with_obstacles(setup, perception.segments, perception.camera_position)
+    plan, reason = plan_grasp(setup, candidate, planning)
     if plan is None:
         return None, reason
-    ok, why, _ = execute(sim, setup, plan, objects[0].name, segments[0].points)
+    ok, why, _ = execute(sim, setup, plan, target.name, perception.target.points)
     return ok, why
 
 
 def run_object(setup: TrialSetup, seed: int, per_verdict: int) -> tuple[str, list[tuple[str, bool | None, str]]]:
     """One object: the verdicts executed and what physics said; the first item names what happened."""
-    rng = np.random.default_rng(seed)
-    objects, poses = draw_scene(setup, rng)
-    sim = build_sim(setup, objects, poses)
-    sim.advance(setup.scenario.trials.settle_seconds)
+    sim, target, rng = settled_scene(setup, seed)
     perception = perceive(sim, setup, rng)
     if not perception.candidates:
         return perception.reason, []
-    target = objects[0]
     X_OW = sim.body_pose(target.name).inverse()
     labeler = labeler_for(target.annotated)
     chosen: list[tuple[str, GraspCandidate]] = []
@@ -97,8 +103,7 @@ def run_object(setup: TrialSetup, seed: int, per_verdict: int) -> tuple[str, lis
         group = verdict(contact)
         if group is not None and sum(g == group for g, _ in chosen) < per_verdict:
             chosen.append((group, candidate))
-    target_first = [perception.target, *[s for s in perception.segments if s is not perception.target]]
-    outcomes = [(group, *held(setup, seed, c, target_first, perception.camera_position)) for group, c in chosen]
+    outcomes = [(group, *held(setup, seed, candidate, perception)) for group, candidate in chosen]
     return f"{len(perception.candidates)} candidates", outcomes
 
 
