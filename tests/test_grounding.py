@@ -19,12 +19,12 @@ from fg_drake.perception.grounding import (
 from fg_drake.perception.segmentation import Segment
 
 
-def seen_from_above(class_name: str, instance: int, xy: tuple[float, float]) -> Segment:
+def seen_from_above(class_name: str, instance: int, xy: tuple[float, float], samples: int = 4000) -> Segment:
     """The upward-facing surface of a catalog instance resting at ``xy``: what a camera above sees."""
     obj = generate(class_name, instance)
     mesh = obj.combined_mesh().copy()
     mesh.apply_transform(stable_poses(obj)[0][0])
-    points, faces = trimesh.sample.sample_surface(mesh, 4000, seed=instance)
+    points, faces = trimesh.sample.sample_surface(mesh, samples, seed=instance)
     up = mesh.face_normals[faces][:, 2] > 0.2
     points = points[up] + np.array([xy[0], xy[1], 0.0])
     pixels = np.column_stack([np.full(len(points), 10), np.arange(len(points)) % 50]).astype(np.int64)

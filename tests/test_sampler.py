@@ -367,3 +367,30 @@ def test_rim_pinches_hold_a_thin_plate_standing_on_its_edge():
     for c in rims:
         assert abs(c.position[1]) <= 0.004  # centred on the plate
         assert not brute_force_hits(c, cloud.points)
+
+
+def test_fallback_gives_the_cup_rim_pinches_and_leaves_found_candidates_alone(cylinder_scene) -> None:
+    """Step 7: the cup wider than the stroke, which has no candidate otherwise, gets rim pinches from straight
+    above; the cylinder, which has candidates, gets exactly the ones it had without the fallback."""
+    cloud, segments = view_of(scenes.open_cup(0.05, 0.005, 0.09, (0.0, 0.0)))
+    rims = AntipodalSampler(SamplerConfig(fallback=True)).sample_all(
+        segments[1].points, segments[1].normals, cloud.points, TABLE_Z, np.random.default_rng(0)
+    )
+    assert len(rims) >= 10
+    assert all(c.edge and c.approach @ [0, 0, -1] == pytest.approx(1.0) for c in rims)
+    cloud, segment = cylinder_scene
+    found = {
+        fallback: AntipodalSampler(SamplerConfig(fallback=fallback)).sample_all(
+            segment.points, segment.normals, cloud.points, TABLE_Z, np.random.default_rng(3)
+        )
+        for fallback in (False, True)
+    }
+    assert found[False]
+    np.testing.assert_array_equal(stack_poses(found[False]), stack_poses(found[True]))
+
+
+def test_fallback_relaxes_rim_pinches_then_the_pad_contact_check() -> None:
+    steps = [(c.rim_pinch, c.pad_contact_check, c.fallback) for c in SamplerConfig(fallback=True).relaxed()]
+    assert steps == [(True, True, False), (True, False, False)]
+    assert [c.pad_contact_check for c in SamplerConfig(fallback=True, rim_pinch=True).relaxed()] == [False]
+    assert list(SamplerConfig().relaxed()) == []

@@ -48,6 +48,7 @@ KNOWN = KnownConcepts(("mug", "knife", "hammer"), ("pour", "cut", "pound"), (("m
     ({"ranking": "stability"}, "tog.ranking: 'stability'"),
     ({"end_after": "planning"}, "tog.end_after: 'planning'"),
     ({"method": "tag", "reject_fraction": 0.5}, "TAG is task-agnostic"),
+    ({"colour_split": True, "segmentation": "oracle"}, "tog.colour_split: .* segmentation is 'oracle'"),
 ])
 def test_bad_tog_sections_are_named(change, message):
     with pytest.raises(FgDrakeError, match=message):

@@ -60,9 +60,13 @@ Steps (all batched in numpy):
    mug's side) turns the pinch off its axis.
 6. Score in [0, 1] (``score`` below), keep the best ``max_candidates``, and ``sample`` returns a
    farthest-point subset of ``num_grasps`` (N_g) on grasp centre + scaled approach, best candidate first.
+7. Fallback (``fallback``): when steps 1-6 find nothing, they run again with rim pinches on (a cup, bowl or
+   pitcher wider than the stroke has no antipodal pair and no edge to pinch), and if that finds nothing too,
+   with rim pinches and without the pad-contact check. An object that has candidates keeps exactly them.
 """
 
-from dataclasses import dataclass, field, fields
+from collections.abc import Iterator
+from dataclasses import dataclass, field, fields, replace
 
 import fpsample
 import numpy as np
@@ -121,6 +125,7 @@ class SamplerConfig:
     # outer contact; the ground-truth close then finds the contacts' line outside the friction cone.
     rim_jitter_deg: float = 0.0
     rim_lifts: list[float] = field(default_factory=lambda: [0.01, 0.02])  # m, raised pads also tried (4c)
+    fallback: bool = False  # step 7: on an empty result, retry with rim pinches, then also without 5b
     approach_checks: list[float] = field(default_factory=lambda: [0.03, 0.06, 0.10])  # m back along -z_G the open hand must be clear
     num_grasps: int = 25  # N_g, the farthest-point subset ``sample`` returns
     max_candidates: int = 1000  # best-scoring collision-free candidates kept before FPS
@@ -147,6 +152,17 @@ class SamplerConfig:
             raise FgDrakeError(f"sampler rim_lifts must each lie in (0, {most:.4f}] m, got {self.rim_lifts}")
         if self.edge_radius <= 0.0:
             raise FgDrakeError(f"sampler edge_radius must be > 0, got {self.edge_radius}")
+
+    def relaxed(self) -> Iterator["SamplerConfig"]:
+        """The fallback configurations of step 7, in order, that differ from this one."""
+        if not self.fallback:
+            return
+        tried = replace(self, fallback=False)
+        rims = replace(tried, rim_pinch=True)
+        for relaxed in (rims, replace(rims, pad_contact_check=False)):
+            if relaxed != tried:
+                yield relaxed
+                tried = relaxed
 
     @property
     def cone(self) -> float:
@@ -227,7 +243,19 @@ class AntipodalSampler:
         table_z: float,
         rng: np.random.Generator,
     ) -> list[GraspCandidate]:
-        """Every collision-free candidate (at most ``max_candidates``, the best), sorted by score."""
+        """Every collision-free candidate (at most ``max_candidates``, the best), sorted by score; on an
+        empty result, those of the first fallback configuration (step 7) that finds any."""
+        candidates = self._candidates(segment_points, segment_normals, scene_points, table_z, rng)
+        for relaxed in self.config.relaxed():
+            if candidates:
+                break
+            candidates = AntipodalSampler(relaxed)._candidates(segment_points, segment_normals, scene_points,
+                                                               table_z, rng)
+        return candidates
+
+    def _candidates(self, segment_points: np.ndarray, segment_normals: np.ndarray, scene_points: np.ndarray,
+                    table_z: float, rng: np.random.Generator) -> list[GraspCandidate]:
+        """Steps 1 to 6 under this sampler's configuration."""
         cfg = self.config
         points, normals = _downsampled(*_checked_segment(segment_points, segment_normals), cfg.segment_voxel)
         if len(points) > cfg.max_segment_points:

@@ -36,6 +36,7 @@ from fg_drake.grasping.sampler import AntipodalSampler
 from fg_drake.knowledge.affordance import AffordanceCheck
 from fg_drake.knowledge.templates import parse_instruction
 from fg_drake.perception.cloud import Intrinsics, crop, depth_to_cloud
+from fg_drake.perception.colour_split import split_for_grounding
 from fg_drake.perception.grounding import (
     Grounding,
     ImageTextModel,
@@ -222,6 +223,8 @@ class FoundationGraspSystem(LeafSystem):
             return result
 
         rgb = image_array(self.GetInputPort("color").Eval(context))
+        if self._config.colour_split:
+            result.segments = self._colour_split(result.segments, rgb, result.class_name)
         result.grounding = self._ground(result.segments, rgb, label_image, result.class_name)
         lap("grounding")
         target = result.target
@@ -267,6 +270,14 @@ class FoundationGraspSystem(LeafSystem):
         elif len(result.task_scores) and (best := float(result.task_scores.max())) < self._config.reject_threshold:
             result.reject = True
             result.reason = f"rejected: every score is below {self._config.reject_threshold} (best {best:.2f})"
+
+    def _colour_split(self, segments: list[Segment], rgb: np.ndarray, class_name: str) -> list[Segment]:
+        """The segments with the one that hides the named object cut out of its neighbours, if one does; as they
+        are when the class has no catalog geometry (grounding then says so)."""
+        try:
+            return split_for_grounding(segments, rgb, class_name, self._workspace.table_z)
+        except FgDrakeError:
+            return segments
 
     def _ground(self, segments: list[Segment], rgb: np.ndarray, label_image: np.ndarray | None,
                 class_name: str) -> Grounding:

@@ -57,6 +57,9 @@ class TogConfig:
     ranking: str = "task_x_stability"  # the task score times the sampler's stability score | task: the task
     # score alone (the paper); the score rejection reads the task score either way (TAG ranks by the sampler's)
     segmentation: str = "geometric"  # geometric (table plane + clustering) | oracle (label image)
+    colour_split: bool = False  # geometric segmentation with geometry grounding: a cluster that holds the named
+    # object among others is cut along its colours when a part of it looks more like the class than any whole
+    # segment does (fg_drake.perception.colour_split; for clutter, where objects touch)
     grounding: str = "geometry"  # geometry (catalog shape prototypes) | clip | oracle (label image)
     clip_path: str = ""  # local CLIP weights (folder or open_clip file) for grounding: clip
     clip_model: str = ""  # open_clip model name, e.g. ViT-B-32
@@ -126,6 +129,9 @@ def check_tog_config(config: TogConfig, where: str = "tog") -> None:
         raise FgDrakeError(f"{where}.reject_threshold: must be in [0, 1), got {config.reject_threshold}")
     if config.grounding == "clip" and not config.clip_path:
         raise FgDrakeError(f"{where}.clip_path: grounding 'clip' needs local CLIP weights (nothing is downloaded)")
+    if config.colour_split and (config.segmentation, config.grounding) != ("geometric", "geometry"):
+        raise FgDrakeError(f"{where}.colour_split: cuts geometric segments for geometry grounding; here segmentation "
+                           f"is '{config.segmentation}' and grounding '{config.grounding}'")
     if config.method == "tag" and config.reject_fraction > 0:
         raise FgDrakeError(f"{where}.reject_fraction: TAG is task-agnostic and cannot reject; use 0")
     for key in ("area_x", "area_y"):

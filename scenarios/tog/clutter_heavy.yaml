@@ -12,6 +12,10 @@ robot:
 # of the handle and it squirts out (scenarios/thin_pick.yaml, docs/results.md).
 planning:
   position_tolerance: 0.0005
+# A container wider than the stroke (cup, bowl, pitcher) gets rim pinches when nothing else is found
+# (docs/results.md, "Sampler fallback"); an object with candidates keeps exactly them.
+sampler:
+  fallback: true
 trials:
   count: 100
   settle_seconds: 2.0
@@ -21,6 +25,7 @@ tog:
   classes_from: test
   tasks_from: seen
   clutter: heavy
+  colour_split: true  # touching objects are one cluster: cut the named one out by its colours
   distractors: [5, 9]
   area_x: [0.42, 0.64]
   area_y: [-0.16, 0.16]

@@ -11,6 +11,10 @@ robot:
 # of the handle and it squirts out (scenarios/thin_pick.yaml, docs/results.md).
 planning:
   position_tolerance: 0.0005
+# A container wider than the stroke (cup, bowl, pitcher) gets rim pinches when nothing else is found
+# (docs/results.md, "Sampler fallback"); an object with candidates keeps exactly them.
+sampler:
+  fallback: true
 trials:
   count: 100
   settle_seconds: 1.5
@@ -20,6 +24,7 @@ tog:
   classes_from: test
   tasks_from: seen
   clutter: medium
+  colour_split: true  # touching objects are one cluster: cut the named one out by its colours
   distractors: [3, 6]
   distractor_classes: [cup, cereal bowl, bottle, saltshaker, sponge, book, charger, mortar, funnel, pepper mill,
                        measuring cup, hair spray, flashlight, scrub brush, dustcloth]

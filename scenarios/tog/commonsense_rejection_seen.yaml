@@ -10,6 +10,10 @@ robot:
   # squeezed at 235 N, a peeler's or a spoon's handle turns between the pads and slips out
 planning:
   position_tolerance: 0.0005
+# A container wider than the stroke (cup, bowl, pitcher) gets rim pinches when nothing else is found
+# (docs/results.md, "Sampler fallback"); an object with candidates keeps exactly them.
+sampler:
+  fallback: true
 trials:
   count: 50
   output_dir: runs/tog/commonsense_rejection_seen

@@ -12,6 +12,10 @@ robot:
 # of the handle and it squirts out (scenarios/thin_pick.yaml, docs/results.md).
 planning:
   position_tolerance: 0.0005
+# A container wider than the stroke (cup, bowl, pitcher) gets rim pinches when nothing else is found
+# (docs/results.md, "Sampler fallback"); an object with candidates keeps exactly them.
+sampler:
+  fallback: true
 trials:
   count: 100
   output_dir: runs/tog/held_out_class
