@@ -65,7 +65,8 @@ def colour_pieces(segment: Segment, rgb: np.ndarray, split: ColourSplit = Colour
     coarse = cloud.voxel_down_sample(split.voxel)
     points, lab = np.asarray(coarse.points), np.asarray(coarse.colors)
     n = len(points)
-    pairs = cKDTree(points).query_pairs(split.radius, output_type="ndarray").reshape(-1, 2)
+    tree = cKDTree(points)
+    pairs = tree.query_pairs(split.radius, output_type="ndarray").reshape(-1, 2)
     alike = np.linalg.norm(lab[pairs[:, 0]] - lab[pairs[:, 1]], axis=1) < split.tolerance
     graph = coo_matrix((np.ones(int(alike.sum())), (pairs[alike, 0], pairs[alike, 1])), shape=(n, n))
     piece = connected_components(graph, directed=False)[1]
@@ -87,7 +88,7 @@ def colour_pieces(segment: Segment, rgb: np.ndarray, split: ColourSplit = Colour
     a, b = piece[pairs[:, 0]], piece[pairs[:, 1]]
     cut = a != b
     touching = {(int(min(x, y)), int(max(x, y))) for x, y in zip(a[cut], b[cut])}
-    return piece[cKDTree(points).query(segment.points)[1]], touching
+    return piece[tree.query(segment.points)[1]], touching
 
 
 def connected_unions(count: int, touching: set[tuple[int, int]], most: int) -> list[frozenset[int]]:
