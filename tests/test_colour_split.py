@@ -1,6 +1,7 @@
 """Colour pieces of a merged cluster and the split that grounding asks for in clutter."""
 
 import numpy as np
+import pytest
 from scipy.spatial import cKDTree
 from test_grounding import seen_from_above
 
@@ -35,8 +36,13 @@ def touching(class_name: str, other: str) -> tuple[Segment, Segment]:
     return first, second
 
 
-def test_pieces_follow_the_colours_and_touch_where_the_objects_do():
-    hammer, bottle = touching("hammer", "bottle")
+@pytest.fixture(scope="module")
+def hammer_and_bottle() -> tuple[Segment, Segment]:
+    return touching("hammer", "bottle")
+
+
+def test_pieces_follow_the_colours_and_touch_where_the_objects_do(hammer_and_bottle):
+    hammer, bottle = hammer_and_bottle
     merged, rgb = painted([(hammer, RED), (bottle, BLUE)])
     piece, touches = colour_pieces(merged, rgb)
     n = len(hammer.points)
@@ -45,12 +51,11 @@ def test_pieces_follow_the_colours_and_touch_where_the_objects_do():
     assert touches == {(0, 1)}
 
 
-def test_specks_join_the_piece_they_touch():
-    hammer, bottle = touching("hammer", "bottle")
-    merged, rgb = painted([(hammer, RED), (bottle, BLUE)])
+def test_specks_join_the_piece_they_touch(hammer_and_bottle):
+    merged, rgb = painted([(hammer_and_bottle[0], RED), (hammer_and_bottle[1], BLUE)])
     speck = np.flatnonzero(np.linalg.norm(merged.points - merged.points[0], axis=1) < 0.004)[:5]
     rgb[merged.pixels[speck, 0], merged.pixels[speck, 1]] = GREEN
-    piece, _ = colour_pieces(merged, rgb, ColourSplit())
+    piece, _ = colour_pieces(merged, rgb, ColourSplit(min_piece=10))
     assert len(np.unique(piece)) == 2 and len(np.unique(piece[speck])) == 1 and piece[speck[0]] == piece[0]
 
 
@@ -62,8 +67,8 @@ def test_connected_unions_grow_along_the_touching_pairs():
     assert connected_unions(1, set(), 3) == []
 
 
-def test_a_hammer_merged_with_a_bottle_is_cut_out_for_grounding():
-    hammer, bottle = touching("hammer", "bottle")
+def test_a_hammer_merged_with_a_bottle_is_cut_out_for_grounding(hammer_and_bottle):
+    hammer, bottle = hammer_and_bottle
     merged, rgb = painted([(hammer, RED), (bottle, BLUE)])
     assert ground_by_geometry([merged], "hammer", table_z=0.0, max_distance=3.0).index is None
     segments = split_for_grounding([merged], rgb, "hammer", table_z=0.0)
