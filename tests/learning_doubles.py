@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from fg_drake.learning.dataset_format import InstanceShard, write_index, write_shard
+from fg_drake.learning.dataset_format import InstanceShard, PointParts, write_index, write_shard
 from fg_drake.learning.evaluator import EvaluatorConfig, ObjectInputs, TokenBatch, preset
 from fg_drake.learning.pointnet2 import MsgSpec
 from fg_drake.learning.splits import make_splits, save_splits
@@ -142,6 +142,13 @@ def synthetic_shard(class_name: str, instance_id: str, rng: np.random.Generator,
     part_labels[middle, compatible & (labels[middle] == 0)] = 1
     rgb = rng.integers(0, 255, (views, 16, 16, 3), dtype=np.uint8)
     rgb[..., CLASSES.index(class_name) % 3] = 255
+    left_held = np.array([task in ("pour", "scoop") for task in TASKS])  # parts "left" (x < 0) and "right"
+    point_parts = PointParts(
+        names=("left", "right"),
+        fused=(points[:, 0] > 0).astype(np.int8),
+        partial=(np.concatenate(partial)[:, 0] > 0).astype(np.int8),
+        grasp=np.stack([left_held, ~left_held]) & compatible,
+    )
     return InstanceShard(
         class_name=class_name, instance_id=instance_id, tasks=TASKS,
         fused_cloud=points.astype(np.float32),
@@ -150,7 +157,7 @@ def synthetic_shard(class_name: str, instance_id: str, rng: np.random.Generator,
         rgb=rgb, intrinsics=np.tile(np.eye(3), (views, 1, 1)), X_OC=np.tile(np.eye(4), (views, 1, 1)),
         X_OG=X_OG, widths=np.full(grasps, 0.04, dtype=np.float32),
         sampler_scores=rng.random(grasps).astype(np.float32), labels=labels, compatible=compatible,
-        part_labels=part_labels,
+        part_labels=part_labels, point_parts=point_parts,
     )
 
 

@@ -9,6 +9,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from scipy.spatial import cKDTree
 
 from fg_drake.cli import main
 from fg_drake.errors import FgDrakeError
@@ -23,7 +24,7 @@ from fg_drake.learning.dataset_build import (
     catalog_jobs,
 )
 from fg_drake.learning.dataset_format import read_index, read_shard
-from fg_drake.objects.annotations import compatible_tasks
+from fg_drake.objects.annotations import compatible_tasks, task_rule
 from fg_drake.objects.catalog import generate
 from fg_drake.objects.stable_poses import stable_poses
 from fg_drake.ray_cluster import check_reachable
@@ -103,6 +104,27 @@ def test_part_labels_add_the_grasps_on_the_right_parts_that_the_close_calls_unst
         contact = labeler.contact(mug.X_OG[g], float(mug.widths[g]))
         assert not contact.stable and contact.touched_parts, contact.reason
         assert labeler.label(contact, TASKS[t]).compatible
+
+
+def test_point_parts_put_every_point_on_the_part_it_was_rendered_on(built):
+    root, _ = built
+    _, loaded = shards(root)
+    for shard in loaded:
+        parts = shard.point_parts
+        job = Job(shard.class_name, int(shard.instance_id.rsplit("_", 1)[1]))
+        posed = _posed(generate(job.class_name, job.instance), CONFIG, job)
+        assert parts.names == tuple(posed.parts) and (parts.fused >= 0).mean() > 0.99
+        rules = [task_rule(shard.class_name, task) for task in TASKS]
+        assert (parts.grasp == [[r is not None and n in r.grasp for r in rules] for n in parts.names]).all()
+        surface = [posed.parts[name].sample(4000, seed=0) for name in parts.names]
+        owner = np.repeat(np.arange(len(surface)), [len(s) for s in surface])
+        nearest = cKDTree(np.concatenate(surface))
+        for cloud, indices in ((shard.fused_cloud, parts.fused), (shard.partial_points, parts.partial)):
+            distance, closest = nearest.query(cloud[indices >= 0])
+            assert np.median(distance) < 0.004  # the posed meshes are the shard's frame
+            assert (owner[closest] == indices[indices >= 0]).mean() > 0.9, shard.instance_id  # its own part (depth noise blurs seams)
+    knife = next(s for s in loaded if s.class_name == "knife")
+    assert knife.point_parts.grasp[:, TASKS.index("cut")].tolist() == [n == "handle" for n in knife.point_parts.names]
 
 
 def test_rerun_skips_finished_and_rebuilds_a_corrupt_shard(built):

@@ -19,8 +19,17 @@ from learning_doubles import (
 from fg_drake.errors import FgDrakeError
 from fg_drake.learning.checkpoint import load_checkpoint
 from fg_drake.learning.dataset_format import read_index, read_shard, write_index, write_shard
-from fg_drake.learning.evaluate import evaluate_all, evaluate_split, model_from_checkpoint, percent, run_dir
-from fg_drake.learning.samples import AugmentConfig, ShardStore
+from fg_drake.learning.evaluate import (
+    ORACLE_LABEL,
+    evaluate_all,
+    evaluate_split,
+    model_from_checkpoint,
+    part_oracle_pairs,
+    percent,
+    run_dir,
+)
+from fg_drake.learning.metrics import pair_metrics
+from fg_drake.learning.samples import AugmentConfig, ShardStore, evaluation_specs
 from fg_drake.learning.splits import Split, check_split, items, load_split, make_splits
 from fg_drake.learning.text_features import TextFeatures
 from fg_drake.learning.train import (
@@ -169,6 +178,32 @@ def test_checkpoint_rebuilds_the_model_and_evaluation_writes_tables(dataset, fea
     assert percent({"mean": 0.5, "std": 0.02, "folds": 4}) == "50.0±2.0"
 
 
+def test_the_part_oracle_puts_the_grasps_on_the_right_parts_first_in_the_samplers_order(dataset, tmp_path):
+    index = read_index(dataset)
+    split = load_split(index, "instance", 0)
+    store = ShardStore(index)
+    pairs = evaluate_split(split, store, {}, None, FixedKnowledge(), instruction, oracle=True)
+    assert set(pairs) == {"tag", ORACLE_LABEL} and len(pairs["tag"]) == len(pairs[ORACLE_LABEL])
+    specs = evaluation_specs(store, items(split, index, "test"))
+    for spec, oracle, tag in zip(specs, pairs[ORACLE_LABEL], pairs["tag"]):
+        shard = store[spec.instance]
+        on_parts = shard.part_labels[shard.labels[:, spec.task] != -1, spec.task] == 1
+        assert (oracle.labels == tag.labels).all()
+        if on_parts.any() and not on_parts.all():
+            assert oracle.scores[on_parts].min() > oracle.scores[~on_parts].max()
+        order = np.argsort(-oracle.scores[on_parts])
+        assert (np.diff(tag.scores[on_parts][order]) <= 0).all()  # inside a group: the sampler's order
+    oracle_map, tag_map = pair_metrics(pairs[ORACLE_LABEL]), pair_metrics(pairs["tag"])
+    assert oracle_map["instance"] > tag_map["instance"]
+    with pytest.raises(FgDrakeError, match="positive labels"):
+        evaluate_split(split, ShardStore(index, "parts"), {}, None, FixedKnowledge(), instruction, oracle=True)
+    old = tmp_path / "old"
+    write_index(old, index.tasks, [write_shard(old, replace(store[0], part_labels=None))])
+    old_index = read_index(old)
+    with pytest.raises(FgDrakeError, match="part_labels"):
+        part_oracle_pairs(ShardStore(old_index), evaluation_specs(ShardStore(old_index), [(0, 0)]))
+
+
 def test_learning_rate_schedule():
     factor = learning_rate_factor(TrainConfig())
     assert factor(0) == 1.0
@@ -250,6 +285,30 @@ def test_part_labels_replace_the_labels_and_a_shard_without_them_is_named(datase
     losing.part_labels = np.zeros_like(losing.labels)  # drops the positives
     with pytest.raises(FgDrakeError, match="part_labels"):
         write_shard(tmp_path / "bad", losing)
+
+
+def test_point_parts_round_trip_follow_the_task_columns_and_bad_or_partial_ones_are_named(dataset, tmp_path):
+    index = read_index(dataset)
+    shard = ShardStore(index)[0]
+    parts = shard.point_parts
+    assert parts.names == ("left", "right") and len(parts.fused) == len(shard.fused_cloud)
+    cut = shard.with_tasks(["cut", "pour"])
+    assert (cut.point_parts.grasp[:, 1] == parts.grasp[:, 0]).all()
+    rng = np.random.default_rng(0)
+    for broken, what in ((replace(parts, fused=parts.fused[:-1]), "fused_parts"),
+                         (replace(parts, partial=parts.partial + 5), "partial_parts"),
+                         (replace(parts, grasp=parts.grasp[:, :2]), "grasp_parts")):
+        with pytest.raises(FgDrakeError, match=what):
+            write_shard(tmp_path / "bad", replace(synthetic_shard("mug", "mug_0", rng), point_parts=broken))
+    old = tmp_path / "old"
+    record = write_shard(old, replace(synthetic_shard("mug", "mug_0", rng), point_parts=None))
+    write_index(old, index.tasks, [record])
+    assert read_shard(old, record).point_parts is None  # shards built before them still read
+    np.savez_compressed(tmp_path / "half.npz", **{k: v for k, v in np.load(dataset / index.instances[0].shard).items()
+                                                  if k != "grasp_parts"})
+    (old / record.shard).write_bytes((tmp_path / "half.npz").read_bytes())
+    with pytest.raises(FgDrakeError, match=f"{old / record.shard}.*lacks.*grasp_parts"):
+        read_shard(old, record)
 
 
 def test_corrupt_or_missing_checkpoint_is_named(dataset, features, tmp_path):

@@ -52,6 +52,13 @@ def sampler_score_prediction(sampler_scores: np.ndarray) -> np.ndarray:
     return np.asarray(sampler_scores, dtype=float)
 
 
+def part_oracle_prediction(part_labels: np.ndarray, sampler_scores: np.ndarray) -> np.ndarray:
+    """The ceiling of part knowledge (a reference row, not a method): the grasps whose pads touch only the task's
+    parts (the shard's part_labels) first, each group in the sampler's order. What is left below 100 % is the
+    stability the sampler's score does not predict."""
+    return (np.asarray(part_labels) == 1) + np.asarray(sampler_scores, dtype=float)
+
+
 class LabelEmbedding(nn.Module):
     """SGN's context: learned embeddings of the class and task ids (row 0 = unknown)."""
 

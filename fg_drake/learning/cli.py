@@ -115,6 +115,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                           help="the split part scored: test (default), val (what picked the epochs) or train")
     evaluate.add_argument("--labels", choices=LABEL_KINDS, default="positive",
                           help="grasp labels the scores are ranked against (see train --labels)")
+    evaluate.add_argument("--oracle", action="store_true",
+                          help="add the part-knowledge ceiling (row oracle_parts): grasps on the task's parts first, "
+                               "each group in the sampler's order")
     evaluate.add_argument("--out", type=Path, default=None, help="output folder (default: RUNS/evaluation)")
     _add_text_arguments(evaluate)
     evaluate.set_defaults(func=_evaluate)
@@ -187,7 +190,8 @@ def _evaluate(args: argparse.Namespace) -> int:
     features, knowledge, instruction = _text_setup(args, args.runs / ".text_cache")
     out = args.out or args.runs / "evaluation"
     evaluate_all(args.dataset, args.runs, out, features, knowledge, instruction, tuple(args.settings),
-                 tuple(args.folds), args.methods, device=args.device, part=args.part, grasp_labels=args.labels)
+                 tuple(args.folds), args.methods, device=args.device, part=args.part, grasp_labels=args.labels,
+                 oracle=args.oracle)
     print(f"results, map.png and precision-recall plots in {out}")
     return 0
 

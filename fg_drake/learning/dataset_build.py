@@ -18,6 +18,9 @@ and O is that pose's table frame.
 3. Each grasp is closed once on the true meshes (:class:`fg_drake.grasping.ground_truth.GraspLabeler`) and
    labelled for every task; an incompatible class-task pair has only negatives.
 4. RGB views are stored as square crops around the object's silhouette, resized to ``crop`` pixels.
+5. Every stored cloud point keeps the part it was rendered on (the label image at its pixel; a fused point, a
+   voxel average, takes its nearest view point's), with the parts each task's rule holds: the per-point form of
+   the labels (dataset_format.PointParts).
 
 Instances are independent, so the build runs as Ray tasks (or serially with ``workers=0``). Shards are
 written atomically and the build configuration is kept in ``build.json``: a rerun skips every instance whose
@@ -41,6 +44,7 @@ from fg_drake.learning.dataset_format import (
     SPLITS_FILE,
     InstanceRecord,
     InstanceShard,
+    PointParts,
     read_index,
     read_shard,
     write_index,
@@ -50,6 +54,7 @@ from fg_drake.ray_cluster import check_reachable, init_ray
 from fg_drake.vocabulary import TASKS, slug
 
 if TYPE_CHECKING:
+    from fg_drake.objects.annotations import AnnotationTable
     from fg_drake.objects.model import AnnotatedObject
 
 BUILD_FILE = "build.json"
@@ -156,8 +161,9 @@ def _square_crop(rgb: np.ndarray, mask: np.ndarray, K: np.ndarray, size: int) ->
     return crop, K_crop
 
 
-def _subset(points: np.ndarray, count: int, rng: np.random.Generator) -> np.ndarray:
-    return points if len(points) <= count else points[np.sort(rng.choice(len(points), count, replace=False))]
+def _subset(count_of: int, count: int, rng: np.random.Generator) -> np.ndarray:
+    """Indices of a random subset of ``count`` of ``count_of`` points, in order (all when there are fewer)."""
+    return np.arange(count_of) if count_of <= count else np.sort(rng.choice(count_of, count, replace=False))
 
 
 def _fused(points: list[np.ndarray], normals: list[np.ndarray], voxel: float) -> tuple[np.ndarray, np.ndarray]:
@@ -212,6 +218,28 @@ def _view_grasps(views: list[tuple[np.ndarray, np.ndarray]], count: int, rng: np
     return [(candidate, TABLE_Z) for candidate in farthest_subset(union, count, sampler.config.fps_approach_scale)]
 
 
+def _point_parts(obj: AnnotatedObject, table: AnnotationTable, tasks: tuple[str, ...], partial: list[np.ndarray],
+                 parts: list[np.ndarray], kept: list[np.ndarray], fused: np.ndarray) -> PointParts | None:
+    """The part of every stored point (view points: their pixel's; fused points: their nearest view point's)
+    and the parts each task's rule holds; None for a class the table does not cover."""
+    from scipy.spatial import cKDTree
+
+    if obj.class_name not in table.rules:
+        return None
+    names = list(obj.parts)
+    rules = [table.task_rule(obj.class_name, task) for task in tasks]
+    seen, on_part = np.concatenate(partial).reshape(-1, 3), np.concatenate(parts)
+    labelled = on_part >= 0
+    fused_parts = (on_part[labelled][cKDTree(seen[labelled]).query(fused)[1]] if labelled.any()
+                   else np.full(len(fused), -1))
+    return PointParts(
+        names=tuple(names),
+        fused=fused_parts.astype(np.int8),
+        partial=np.concatenate([p[k] for p, k in zip(parts, kept)]).astype(np.int8),
+        grasp=np.array([[rule is not None and name in rule.grasp for rule in rules] for name in names]),
+    )
+
+
 def build_instance(job: Job, config: BuildConfig, tasks: tuple[str, ...] = TASKS) -> InstanceShard:
     """Everything stored for one instance (see the module docstring); deterministic in (job, config)."""
     from fg_drake.grasping.ground_truth import TablePlane, labeler_for
@@ -223,12 +251,13 @@ def build_instance(job: Job, config: BuildConfig, tasks: tuple[str, ...] = TASKS
 
     obj = _posed(generate(job.class_name, job.instance), config, job)
     noise, draws = _rng(config, job, 0), _rng(config, job, 1)
-    partial, normals, crops, crop_K, poses = [], [], [], [], []
+    partial, point_parts, normals, crops, crop_K, poses = [], [], [], [], [], []
     for view in render_views(obj, config.views, config.width, config.height):
         K = view.K
         intrinsics = Intrinsics(K[0, 0], K[1, 1], K[0, 2], K[1, 2], config.width, config.height)
         cloud = depth_to_cloud(add_depth_noise(view.depth, K[0, 0], noise), intrinsics, view.X_OC)
         partial.append(cloud.points)
+        point_parts.append(cloud.lookup(view.part_ids).astype(np.int8))  # view.part_names is list(obj.parts)
         normals.append(estimate_normals(cloud.points, view.X_OC[:3, 3]) if len(cloud) else np.zeros((0, 3)))
         crop, K_crop = _square_crop(view.rgb, view.part_ids >= 0, K, config.crop)
         crops.append(crop)
@@ -260,14 +289,15 @@ def build_instance(job: Job, config: BuildConfig, tasks: tuple[str, ...] = TASKS
     compatible = np.array(
         [obj.class_name in table.rules and table.task_rule(obj.class_name, task) is not None for task in tasks]
     )
-    views = [_subset(points, config.max_partial_points, draws) for points in partial]
-    offsets = np.concatenate([[0], np.cumsum([len(v) for v in views])]).astype(np.int64)
+    kept = [_subset(len(points), config.max_partial_points, draws) for points in partial]
+    offsets = np.concatenate([[0], np.cumsum([len(k) for k in kept])]).astype(np.int64)
+    fused_kept = _subset(len(fused), config.max_fused_points, draws)
     return InstanceShard(
         class_name=obj.class_name,
         instance_id=obj.instance_id,
         tasks=tuple(tasks),
-        fused_cloud=_subset(fused, config.max_fused_points, draws).astype(np.float32),
-        partial_points=np.concatenate(views).astype(np.float32).reshape(-1, 3),
+        fused_cloud=fused[fused_kept].astype(np.float32),
+        partial_points=np.concatenate([points[k] for points, k in zip(partial, kept)]).astype(np.float32).reshape(-1, 3),
         partial_offsets=offsets,
         rgb=np.stack(crops),
         intrinsics=np.stack(crop_K),
@@ -278,6 +308,7 @@ def build_instance(job: Job, config: BuildConfig, tasks: tuple[str, ...] = TASKS
         labels=labels,
         part_labels=part_labels,
         compatible=compatible,
+        point_parts=_point_parts(obj, table, tuple(tasks), partial, point_parts, kept, fused[fused_kept]),
     )
 
 

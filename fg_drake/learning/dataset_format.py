@@ -54,6 +54,25 @@ class DatasetIndex:
         raise FgDrakeError(f"instance '{instance_id}' is not in {self.root / INDEX_FILE}")
 
 
+@dataclass(frozen=True)
+class PointParts:
+    """Which part every stored cloud point lies on, and which parts each task holds: the dense form of the
+    grasp labels (a task's affordance map over the cloud), TaskGrasp's part segmentation for our objects.
+
+    names: [K] the instance's part names; fused: [N] int8 and partial: [P] int8 index into ``names`` per
+    point of fused_cloud and partial_points (-1: no part); grasp: [K, T] bool, part k is one the task's rule
+    holds (all False for an incompatible task).
+    """
+
+    names: tuple[str, ...]
+    fused: np.ndarray
+    partial: np.ndarray
+    grasp: np.ndarray
+
+
+POINT_PART_ARRAYS = ("part_names", "fused_parts", "partial_parts", "grasp_parts")  # in shards since 2026-12-23
+
+
 @dataclass
 class InstanceShard:
     """Everything stored for one object instance, in its object frame O (metres).
@@ -66,7 +85,8 @@ class InstanceShard:
     unlabelled) with T = len(tasks); compatible: [T] bool, whether the object-task pair is compatible at all
     (incompatible pairs have only negative grasps). part_labels: [G, T] int8, 1 where the grasp's pads touch only
     the task's parts however stable the close (what a TOG trial's perception stage asks); None in shards built
-    before 2026-12-22.
+    before 2026-12-22. point_parts: the part of every cloud point (:class:`PointParts`); None in shards built
+    before 2026-12-23 and for classes the annotation table does not cover.
     """
 
     class_name: str
@@ -84,6 +104,7 @@ class InstanceShard:
     labels: np.ndarray
     compatible: np.ndarray
     part_labels: np.ndarray | None = None
+    point_parts: PointParts | None = None
 
     def partial_cloud(self, view: int) -> np.ndarray:
         """The single-view cloud of one camera view."""
@@ -100,8 +121,10 @@ class InstanceShard:
             raise FgDrakeError(f"shard of {self.instance_id} has no task columns {missing}")
         columns = [self.tasks.index(task) for task in tasks]
         parts = None if self.part_labels is None else self.part_labels[:, columns]
+        points = None if self.point_parts is None else replace(self.point_parts,
+                                                               grasp=self.point_parts.grasp[:, columns])
         return replace(self, tasks=tuple(tasks), labels=self.labels[:, columns], compatible=self.compatible[columns],
-                       part_labels=parts)
+                       part_labels=parts, point_parts=points)
 
 
 _ARRAY_SPECS: dict[str, tuple[np.dtype, tuple[int | None, ...]]] = {
@@ -145,6 +168,9 @@ def validate_shard(shard: InstanceShard, where: str) -> None:
         (np.isin(shard.labels, (UNLABELLED, 0, 1)).all(), "labels may only hold -1, 0 or 1"),
         (shard.part_labels is None or _part_labels_ok(shard),
          "part_labels must be int8 like labels, unlabelled where labels are, and 1 wherever labels are"),
+        (shard.point_parts is None or _point_parts_ok(shard),
+         ("part_names, fused_parts, partial_parts and grasp_parts must give an int8 part index (-1 or below "
+         "len(part_names)) per fused and partial point and a bool [parts, tasks] grasp_parts")),
         (
             len(shard.partial_offsets) >= 1
             and shard.partial_offsets[0] == 0
@@ -166,6 +192,16 @@ def _part_labels_ok(shard: InstanceShard) -> bool:
     return bool(((parts == UNLABELLED) == (labels == UNLABELLED)).all() and (parts[labels == 1] == 1).all())
 
 
+def _point_parts_ok(shard: InstanceShard) -> bool:
+    parts = shard.point_parts
+    indices = (parts.fused, parts.partial)
+    return (all(isinstance(a, np.ndarray) and a.dtype == np.int8 and a.ndim == 1 for a in indices)
+            and len(parts.fused) == len(shard.fused_cloud) and len(parts.partial) == len(shard.partial_points)
+            and all(((a >= -1) & (a < len(parts.names))).all() for a in indices)
+            and isinstance(parts.grasp, np.ndarray) and parts.grasp.dtype == np.bool_
+            and parts.grasp.shape == (len(parts.names), len(shard.tasks)))
+
+
 def shard_path(root: Path, record: InstanceRecord) -> Path:
     return Path(root) / record.shard
 
@@ -180,6 +216,10 @@ def write_shard(root: Path, shard: InstanceShard) -> InstanceRecord:
     arrays = {name: getattr(shard, name) for name in _ARRAY_SPECS}
     if shard.part_labels is not None:
         arrays["part_labels"] = shard.part_labels
+    if shard.point_parts is not None:
+        parts = shard.point_parts
+        arrays.update(part_names=np.array(parts.names, dtype=np.str_), fused_parts=parts.fused,
+                      partial_parts=parts.partial, grasp_parts=parts.grasp)
     np.savez_compressed(
         tmp,
         class_name=np.array(shard.class_name),
@@ -210,6 +250,7 @@ def read_shard(root: Path, record: InstanceRecord, tasks: tuple[str, ...] | None
                 tasks=tuple(str(t) for t in data["tasks"]),
                 **{name: data[name] for name in _ARRAY_SPECS},
                 part_labels=data.get("part_labels"),
+                point_parts=_read_point_parts(data, path),
             )
     except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as error:
         raise FgDrakeError(f"shard {path} is corrupt: {error}") from error
@@ -222,6 +263,16 @@ def read_shard(root: Path, record: InstanceRecord, tasks: tuple[str, ...] | None
     if tasks is not None and shard.tasks != tuple(tasks):
         raise FgDrakeError(f"shard {path} has task columns {list(shard.tasks)}, the index has {list(tasks)}")
     return shard
+
+
+def _read_point_parts(data: np.lib.npyio.NpzFile, path: Path) -> PointParts | None:
+    present = [key for key in POINT_PART_ARRAYS if key in data]
+    if not present:
+        return None
+    if len(present) < len(POINT_PART_ARRAYS):
+        raise FgDrakeError(f"shard {path} has {present} but lacks {sorted(set(POINT_PART_ARRAYS) - set(present))}")
+    return PointParts(tuple(str(n) for n in data["part_names"]), data["fused_parts"], data["partial_parts"],
+                      data["grasp_parts"])
 
 
 def write_index(root: Path, tasks: tuple[str, ...] | list[str], records: list[InstanceRecord]) -> Path:

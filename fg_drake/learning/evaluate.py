@@ -16,9 +16,14 @@ import numpy as np
 import torch
 
 from fg_drake.errors import FgDrakeError
-from fg_drake.learning.baselines import KnownConcepts, build_model, sampler_score_prediction
+from fg_drake.learning.baselines import (
+    KnownConcepts,
+    build_model,
+    part_oracle_prediction,
+    sampler_score_prediction,
+)
 from fg_drake.learning.checkpoint import load_checkpoint
-from fg_drake.learning.dataset_format import read_index
+from fg_drake.learning.dataset_format import UNLABELLED, read_index, shard_path
 from fg_drake.learning.evaluator import GraspScorer, config_from_dict
 from fg_drake.learning.metrics import GROUPINGS, METRICS, ScoredPair, pair_metrics
 from fg_drake.learning.samples import (
@@ -104,15 +109,39 @@ def score_with_checkpoint(path: Path, store: ShardStore, specs: list[ItemSpec], 
     return score_pairs(model, samples, Collator(features, known, model.config))
 
 
+ORACLE_LABEL = "oracle_parts"  # the part-knowledge ceiling's row (baselines.part_oracle_prediction)
+
+
+def part_oracle_pairs(store: ShardStore, specs: list[ItemSpec]) -> list[ScoredPair]:
+    """The ceiling of part knowledge on the ``specs`` pairs: needs part labels, and positive labels to rank
+    against (on part labels it would be perfect by construction)."""
+    if store.labels != "positive":
+        raise FgDrakeError(f"the {ORACLE_LABEL} row ranks by part labels, so it is measured against the positive "
+                           f"labels only, not '{store.labels}'")
+    pairs = []
+    for spec in specs:
+        shard = store[spec.instance]
+        if shard.part_labels is None:
+            raise FgDrakeError(f"shard {shard_path(store.index.root, store.index.instances[spec.instance])} has no "
+                               f"part_labels (built before 2026-12-22): rebuild it for the {ORACLE_LABEL} row")
+        labelled = shard.labels[:, spec.task] != UNLABELLED
+        scores = part_oracle_prediction(shard.part_labels[labelled, spec.task], shard.sampler_scores[labelled])
+        pairs.append(ScoredPair(shard.instance_id, shard.class_name, shard.tasks[spec.task], scores,
+                                shard.labels[labelled, spec.task].astype(float)))
+    return pairs
+
+
 def evaluate_split(split: Split, store: ShardStore, runs: dict[str, Path], features: TextFeatures,
                    knowledge: KnowledgeSource, instruction: InstructionFn, seed: int = 0, device: str = "cpu",
-                   part: str = "test") -> dict[str, list[ScoredPair]]:
+                   part: str = "test", oracle: bool = False) -> dict[str, list[ScoredPair]]:
     """Scored pairs of one part of a split (the test part; "val" is what picked the epochs, "train" shows how well
-    a run fits its own data) per method label, TAG always included."""
+    a run fits its own data) per method label, TAG always included, the part-knowledge ceiling with ``oracle``."""
     specs = evaluation_specs(store, items(split, store.index, part))
     if not specs:
         raise FgDrakeError(f"{split.setting} fold {split.fold}: the {part} part has no compatible labelled pairs")
     results = {"tag": score_pairs(None, GraspSamples(store, None, 1, specs, None, seed), None)}
+    if oracle:
+        results[ORACLE_LABEL] = part_oracle_pairs(store, specs)
     for label, path in runs.items():
         results[label] = score_with_checkpoint(path, store, specs, features, knowledge, instruction, seed, device)
     return results
@@ -148,9 +177,11 @@ def summarise(per_fold: dict[str, dict[str, dict[int, dict[str, float]]]]) -> di
 def evaluate_all(dataset: Path, runs: Path, out: Path, features: TextFeatures, knowledge: KnowledgeSource,
                  instruction: InstructionFn, settings: tuple[str, ...] = SETTINGS,
                  folds: tuple[int, ...] = tuple(range(NUM_FOLDS)), labels: list[str] | None = None,
-                 device: str = "cpu", part: str = "test", grasp_labels: str = "positive") -> dict[str, Any]:
-    """Evaluate every run (and TAG) per setting and fold on one part of each split (the test part unless told),
-    against the ``grasp_labels`` kind of label; write results.json, map.png, pr_<setting>.png."""
+                 device: str = "cpu", part: str = "test", grasp_labels: str = "positive",
+                 oracle: bool = False) -> dict[str, Any]:
+    """Evaluate every run (and TAG, and with ``oracle`` the part-knowledge ceiling) per setting and fold on one
+    part of each split (the test part unless told), against the ``grasp_labels`` kind of label; write
+    results.json, map.png, pr_<setting>.png."""
     index = read_index(dataset)
     store = ShardStore(index, grasp_labels)
     per_fold: dict[str, dict[str, dict[int, dict[str, float]]]] = defaultdict(lambda: defaultdict(dict))
@@ -160,7 +191,7 @@ def evaluate_all(dataset: Path, runs: Path, out: Path, features: TextFeatures, k
             split = load_split(index, setting, fold)
             runs_here = discover_runs(runs, setting, fold, labels)
             for label, pairs in evaluate_split(split, store, runs_here, features, knowledge, instruction,
-                                               device=device, part=part).items():
+                                               device=device, part=part, oracle=oracle).items():
                 per_fold[label][setting][fold] = pair_metrics(pairs)
                 pooled[setting][label] += pairs
     summary = summarise(per_fold)
