@@ -224,6 +224,10 @@ def _set_dotted(obj: object, dotted: str, value: object, path: Path) -> None:
         obj = getattr(obj, name)
     if not hasattr(obj, last):
         raise ScenarioError(f"{path}: override '{dotted}' names no scenario key")
+    current = getattr(obj, last)
+    if dc.is_dataclass(current) and not isinstance(value, type(current)):
+        raise ScenarioError(f"{path}: override '{dotted}' names a section, not a key: set its keys one by one "
+                            f"('{dotted}.{dc.fields(current)[0].name}', ...)")
     setattr(obj, last, value)
 
 

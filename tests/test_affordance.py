@@ -69,5 +69,17 @@ def test_a_task_most_training_classes_afford_always_passes(minilm_scorer):
                                                    ("ladle", "pour"), ("ladle", "scoop")]
     check = calibrated_check(minilm_scorer, pairs, 0.9)
     assert check.generic == frozenset({"handover"})  # pour holds for 2 of the 6 classes
-    assert check.rejects("pour", check.threshold - 0.1) and not check.rejects("pour", check.threshold)
-    assert not check.rejects("handover", -10.0)
+    assert check.rejects("sponge", "pour", check.threshold - 0.1) and not check.rejects("sponge", "pour", check.threshold)
+    assert not check.rejects("grater", "handover", -10.0)
+
+
+def test_a_pair_trained_on_as_compatible_always_passes(minilm_scorer):
+    """The threshold rejects the lowest-scoring tenth of the training pairs by construction; the checkpoint has
+    seen those pairs' positive grasps, so they pass, and an unseen pair with the same score does not."""
+    pairs = [("mug", "pour"), ("hammer", "pound"), ("knife", "cut"), ("ladle", "scoop"), ("spatula", "flip"),
+             ("whisk", "mix"), ("sponge", "scrub"), ("bottle", "pour"), ("funnel", "pour"), ("frying pan", "hang")]
+    check = calibrated_check(minilm_scorer, pairs, 0.8)
+    lowest = min(pairs, key=lambda pair: minilm_scorer.score(*pair))
+    assert minilm_scorer.score(*lowest) < check.threshold
+    assert check.always_passes(*lowest) and not check.rejects(*lowest, minilm_scorer.score(*lowest))
+    assert check.rejects("hammer", "pour", check.threshold - 0.1) and not check.always_passes("hammer", "pour")

@@ -192,6 +192,11 @@ def test_the_knowledge_rule_rejects_the_pairs_whose_affordance_is_below_its_thre
     handover = evaluate(*make_system(scene, TogConfig(), HeightScorer(), affordance=generic),
                         "Use the mug to hand over.")
     assert handover.task == "handover" and handover.candidates and not handover.reject
+    assert handover.generic_task and not handover.known_pair
+    known = AffordanceCheck(TableAffordance({("mug", "pound"): -1.5}), threshold=-0.4,
+                            known=frozenset({("mug", "pound")}))
+    trained_on = evaluate(*make_system(scene, TogConfig(), HeightScorer(), affordance=known), "Use the mug to pound.")
+    assert trained_on.known_pair and not trained_on.generic_task and not trained_on.reject
 
 
 def test_the_knowledge_rule_needs_an_affordance_check(scene):

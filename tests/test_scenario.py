@@ -28,6 +28,10 @@ def test_quickstart_loads_with_defaults():
 def test_overrides_apply(tmp_path):
     scenario = load_scenario(write(tmp_path, "random_seed: 1\n"), {"trials.count": 3, "random_seed": 5})
     assert scenario.trials.count == 3 and scenario.random_seed == 5
+    with pytest.raises(ScenarioError, match=r"override 'sampler' names a section, not a key: .*'sampler\.num_seeds'"):
+        load_scenario(write(tmp_path, "random_seed: 1\n"), {"sampler": {"num_grasps": 50}})
+    with pytest.raises(ScenarioError, match="override 'sampler.grasps' names no scenario key"):
+        load_scenario(write(tmp_path, "random_seed: 1\n"), {"sampler.grasps": 50})
 
 
 @pytest.mark.parametrize("path", sorted(scenarios_dir().rglob("*.yaml")), ids=lambda p: p.name)

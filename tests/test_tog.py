@@ -298,11 +298,12 @@ def test_the_knowledge_rule_sweeps_over_the_recorded_affordance_scores():
                trial(2, False, [[0.4, 0.5, 0]], affordance=-0.6),
                trial(3, False, [], affordance=0.1),
                trial(4, True, [[0.2, 0.3, 1]]),
-               trial(5, True, [[0.5, 0.5, 1]], affordance=-3.0, generic_task=True)]  # handover: always kept
+               trial(5, True, [[0.5, 0.5, 1]], affordance=-3.0, generic_task=True),  # handover: always kept
+               trial(6, True, [[0.5, 0.5, 0]], affordance=-3.0, known_pair=True)]  # trained on: always kept
     sweep = rejection_sweep(records, [-0.5, 0.0, 0.5], rule="knowledge")
-    assert (sweep.compatible, sweep.incompatible, sweep.left_out) == (3, 2, 1)
+    assert (sweep.compatible, sweep.incompatible, sweep.left_out) == (4, 2, 1)
     assert [(r.compatible_kept, r.compatible_first, r.incompatible_rejected) for r in sweep.rows] == [
-        (3, 2, 1), (2, 2, 1), (2, 2, 2)]
+        (4, 2, 1), (3, 2, 1), (3, 2, 2)]
     with pytest.raises(FgDrakeError, match="rule 'oracle' is not one of"):
         rejection_sweep(records, [0.0], rule="oracle")
 
@@ -346,6 +347,7 @@ def test_a_whole_tog_trial_in_physics(tmp_path):
     assert set(result.details["timings"]) >= {"knowledge", "segmentation", "grounding"}
     assert isinstance(result.details["affordance"], float)  # the knowledge rejection's score of (mug, task)
     assert result.details["generic_task"] is True  # the tiny dataset has every class pour and hand over
+    assert result.details["known_pair"] is True  # and trained on the mug with both
     if not result.success:
         assert result.stages[result.failed_stage].reason
         assert (tmp_path / "run" / "snapshots" / "trial_0000.png").stat().st_size > 0

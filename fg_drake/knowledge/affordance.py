@@ -12,7 +12,9 @@ Nothing here is trained: the threshold is the quantile of the scores of the (cla
 trained on as compatible (its ``known.pairs``) that keeps ``keep`` of them. A task those pairs hold for at least
 ``GENERIC_SHARE`` of their classes (pick up, lift, handover: almost any object affords them, while the next most
 common, pour, holds for under a third) always passes: answers about what a grater is for do not mention handing
-it over, and the z-score put about 40 % of the classes' handovers below the threshold.
+it over, and the z-score put about 40 % of the classes' handovers below the threshold. So does a pair the
+checkpoint trained on as compatible (``known``): by construction the threshold rejects the ``1 - keep`` of them
+that score lowest, and a robot shown frying pans that hang should not doubt it of the next frying pan.
 """
 
 from __future__ import annotations
@@ -72,23 +74,29 @@ class AffordanceScorer:
 @dataclass(frozen=True)
 class AffordanceCheck:
     """The rejection rule: a pair whose affordance score is below ``threshold`` is rejected, unless its task is
-    one of the ``generic`` ones."""
+    one of the ``generic`` ones or the pair is one of the ``known`` compatible ones."""
 
     scorer: AffordanceScorer
     threshold: float
     generic: frozenset[str] = frozenset()
+    known: frozenset[tuple[str, str]] = frozenset()
 
     def score(self, class_name: str, task: str) -> float:
         return self.scorer.score(class_name, task)
 
-    def rejects(self, task: str, score: float) -> bool:
-        return task not in self.generic and score < self.threshold
+    def always_passes(self, class_name: str, task: str) -> bool:
+        """Whether the pair passes whatever its score: a generic task, or a pair trained on as compatible."""
+        return task in self.generic or (class_name, task) in self.known
+
+    def rejects(self, class_name: str, task: str, score: float) -> bool:
+        return not self.always_passes(class_name, task) and score < self.threshold
 
 
 def calibrated_check(scorer: AffordanceScorer, compatible_pairs: Iterable[tuple[str, str]], keep: float
                      ) -> AffordanceCheck:
     """The check whose threshold keeps the share ``keep`` of ``compatible_pairs`` (a checkpoint's training
-    pairs), and whose generic tasks are those the pairs hold for at least ``GENERIC_SHARE`` of their classes."""
+    pairs), whose generic tasks are those the pairs hold for at least ``GENERIC_SHARE`` of their classes, and
+    which passes the pairs themselves."""
     if not 0.0 < keep <= 1.0:
         raise FgDrakeError(f"the share of compatible pairs the affordance check keeps must be in (0, 1], got {keep}")
     pairs = list(compatible_pairs)
@@ -98,4 +106,4 @@ def calibrated_check(scorer: AffordanceScorer, compatible_pairs: Iterable[tuple[
     classes = {class_name for class_name, _ in pairs}
     per_task = Counter(task for _, task in set(pairs))
     generic = frozenset(task for task, count in per_task.items() if count >= GENERIC_SHARE * len(classes))
-    return AffordanceCheck(scorer, float(np.quantile(scores, 1.0 - keep)), generic)
+    return AffordanceCheck(scorer, float(np.quantile(scores, 1.0 - keep)), generic, frozenset(tuple(pair) for pair in pairs))

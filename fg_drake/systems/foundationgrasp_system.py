@@ -87,7 +87,8 @@ class RankedGrasps:
     or when ``reject`` is set, ``reason`` says why. ``task_scores`` (same order) are the scorer's alone: the
     score rejection and the Planner's lowest acceptable score read them, whatever ``scores`` ranks by.
     ``affordance`` is the (class, task) pair's affordance score when the system has a check (None otherwise),
-    ``generic_task`` whether the check passes the task whatever the score."""
+    ``generic_task`` whether the check passes the task whatever the score, ``known_pair`` whether it passes the
+    pair so because the checkpoint trained on it as compatible."""
 
     candidates: list[GraspCandidate] = field(default_factory=list)
     scores: np.ndarray = field(default_factory=lambda: np.zeros(0))
@@ -96,6 +97,7 @@ class RankedGrasps:
     reason: str = ""
     affordance: float | None = None
     generic_task: bool = False
+    known_pair: bool = False
     class_name: str = ""
     task: str = ""
     segments: list[Segment] = field(default_factory=list)
@@ -197,6 +199,7 @@ class FoundationGraspSystem(LeafSystem):
         if self._affordance is not None:
             result.affordance = round(self._affordance.score(result.class_name, result.task), 4)
             result.generic_task = result.task in self._affordance.generic
+            result.known_pair = (result.class_name, result.task) in self._affordance.known
         lap("knowledge")
 
         X_WC = self.GetInputPort("camera_pose").Eval(context) @ self._X_BC
@@ -263,7 +266,7 @@ class FoundationGraspSystem(LeafSystem):
         if self._scorer is None:
             return
         if self._config.rejection == "knowledge":
-            if self._affordance.rejects(result.task, result.affordance):
+            if self._affordance.rejects(result.class_name, result.task, result.affordance):
                 result.reject = True
                 result.reason = (f"rejected: the knowledge does not use a {result.class_name} to {result.task} "
                                  f"(affordance {result.affordance:.2f} below {self._affordance.threshold:.2f})")

@@ -2,8 +2,8 @@
 
 By the score rule (``tog.rejection: score``) a trial rejects its instruction when the best task score over the
 candidates is below ``tog.reject_threshold``; by the knowledge rule when the (class, task) pair's affordance
-score (recorded as ``affordance``) is below the affordance check's threshold and its task is not a generic one
-(``generic_task``). The ranking does not depend on either, so the records answer for any threshold T of either
+score (recorded as ``affordance``) is below the affordance check's threshold, its task is not a generic one
+(``generic_task``) and the checkpoint did not train on the pair as compatible (``known_pair``). The ranking does not depend on either, so the records answer for any threshold T of either
 rule, over the trials that passed grounding:
 
 - a compatible trial is kept when its value (best task score, or affordance) reaches T, and then passes
@@ -69,7 +69,7 @@ def _trial(record: TrialRecord, rule: str) -> _Trial | None:
         value = details.get("affordance")
         if value is None:
             return None
-        if details.get("generic_task"):  # the check passes it whatever the threshold
+        if details.get("generic_task") or details.get("known_pair"):  # the check passes it whatever the threshold
             value = np.inf
     else:
         value = details.get("best_task_score", max((row[0] for row in rows), default=None))

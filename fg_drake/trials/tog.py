@@ -408,7 +408,8 @@ class _Referee:
         ranked = s.views[-1].ranked
         self.view = dc.replace(self.view, ranked=ranked)
         record.details.update(views=len(s.views), timings=dict(ranked.timings), candidates=len(ranked.candidates),
-                              affordance=ranked.affordance, generic_task=ranked.generic_task)
+                              affordance=ranked.affordance, generic_task=ranked.generic_task,
+                              known_pair=ranked.known_pair)
         seconds = sum(ranked.timings.values())
         target = ranked.target
         owner = segment_owner(target, self._labels[-1], truth.label_to_object) if target else None
