@@ -14,7 +14,7 @@ trained on as compatible (its ``known.pairs``) that keeps ``keep`` of them. A ta
 common, pour, holds for under a third) always passes: answers about what a grater is for do not mention handing
 it over, and the z-score put about 40 % of the classes' handovers below the threshold. So does a pair the
 checkpoint trained on as compatible (``known``): by construction the threshold rejects the ``1 - keep`` of them
-that score lowest, and a robot shown frying pans that hang should not doubt it of the next frying pan.
+that score lowest, and a robot shown coffee mugs that hang should not doubt it of the next coffee mug.
 """
 
 from __future__ import annotations
@@ -106,4 +106,5 @@ def calibrated_check(scorer: AffordanceScorer, compatible_pairs: Iterable[tuple[
     classes = {class_name for class_name, _ in pairs}
     per_task = Counter(task for _, task in set(pairs))
     generic = frozenset(task for task, count in per_task.items() if count >= GENERIC_SHARE * len(classes))
-    return AffordanceCheck(scorer, float(np.quantile(scores, 1.0 - keep)), generic, frozenset(tuple(pair) for pair in pairs))
+    known = frozenset(tuple(pair) for pair in pairs)
+    return AffordanceCheck(scorer, float(np.quantile(scores, 1.0 - keep)), generic, known)

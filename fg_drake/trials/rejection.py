@@ -3,8 +3,9 @@
 By the score rule (``tog.rejection: score``) a trial rejects its instruction when the best task score over the
 candidates is below ``tog.reject_threshold``; by the knowledge rule when the (class, task) pair's affordance
 score (recorded as ``affordance``) is below the affordance check's threshold, its task is not a generic one
-(``generic_task``) and the checkpoint did not train on the pair as compatible (``known_pair``). The ranking does not depend on either, so the records answer for any threshold T of either
-rule, over the trials that passed grounding:
+(``generic_task``) and the checkpoint did not train on the pair as compatible (``known_pair``). The ranking does
+not depend on either, so the records answer for any threshold T of either rule, over the trials that passed
+grounding:
 
 - a compatible trial is kept when its value (best task score, or affordance) reaches T, and then passes
   perception when its top-ranked candidate is task-compatible by ground truth (``ranked_candidates``' label);
