@@ -99,6 +99,14 @@ def test_ablation_switches_change_the_model(ablation):
     if ablation.startswith("fusion_"):
         kinds = {m.kind for m in model.modules() if hasattr(m, "kind")}
         assert config.fusion in kinds
+    if ablation == "no_image":  # no image parameters, and the crop no longer influences the score
+        assert not list(model.geometry.branch.image.parameters())
+        changed = random_inputs(config, 2)
+        changed.image = random_inputs(config, 2, seed=9).image
+        X = random_grasps(2, 3)
+        with torch.no_grad():
+            torch.testing.assert_close(model.score_grasps(model.encode_object(objects), X),
+                                       model.score_grasps(model.encode_object(changed), X))
     if ablation in ("no_object_knowledge", "no_task_knowledge"):
         # the switched-off knowledge no longer influences the score
         other = random_inputs(config, 2, seed=9)

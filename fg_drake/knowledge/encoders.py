@@ -173,6 +173,7 @@ class ClipEncoder:
         config = self.model.config
         self.dim = int(config.text_config.hidden_size)
         self.image_dim = int(config.projection_dim)
+        self.image_token_dim = int(config.vision_config.hidden_size)
         self.image_size = int(config.vision_config.image_size)
         self.context_length = int(config.text_config.max_position_embeddings)
         self.identity = f"clip-hf:{folder.name}@{_fingerprint(folder)}"
@@ -196,6 +197,7 @@ class ClipEncoder:
         with torch.inference_mode():
             probe = self.model.encode_image(torch.zeros(1, 3, self.image_size, self.image_size))
         self.image_dim = int(probe.shape[-1])
+        self.image_token_dim = 0  # encode_image_tokens reads transformers CLIP folders only
         size, digest = path.stat().st_size, hashlib.sha256(path.read_bytes()[: 1 << 20]).hexdigest()[:16]
         self.identity = f"clip-openclip:{model_name}:{path.name}:{size}@{digest}"
         self._open_clip = True
@@ -228,16 +230,33 @@ class ClipEncoder:
             return torch.zeros(0, max_length, self.dim), torch.zeros(0, max_length, dtype=torch.bool)
         return torch.cat([p[0] for p in parts]), torch.cat([p[1] for p in parts])
 
-    @torch.inference_mode()
-    def encode_images(self, images: torch.Tensor) -> torch.Tensor:
-        """Projected image features [B, image_dim] of RGB images [B, 3, H, W] with values in [0, 1]."""
+    def _pixels(self, images: torch.Tensor) -> torch.Tensor:
+        """CLIP's input: RGB [B, 3, H, W] in [0, 1] resized to the model's side and normalised."""
         if images.ndim != 4 or images.shape[1] != 3:
             raise FgDrakeError(f"images must be [B, 3, H, W] RGB in [0, 1], got shape {tuple(images.shape)}")
         x = torch.nn.functional.interpolate(images.float(), size=(self.image_size, self.image_size),
                                             mode="bicubic", align_corners=False).clamp(0, 1)
         mean = torch.tensor(_CLIP_MEAN).view(1, 3, 1, 1)
         std = torch.tensor(_CLIP_STD).view(1, 3, 1, 1)
-        x = ((x - mean) / std).to(self.device)
+        return ((x - mean) / std).to(self.device)
+
+    @torch.inference_mode()
+    def encode_image_tokens(self, images: torch.Tensor, grid: int) -> torch.Tensor:
+        """The vision tower's last-layer patch features, average-pooled to a grid x grid layout:
+        [B, grid**2, image_token_dim]. These are the image tokens the evaluator's geometric branch attends to
+        when its ``image_source`` is ``precomputed`` (the paper's branch reads CLIP image features)."""
+        if self._open_clip:
+            raise FgDrakeError("image tokens are read from a transformers CLIP folder; this CLIP is an open_clip "
+                               "file (convert it, or save the model with CLIPModel.save_pretrained)")
+        hidden = self.model.vision_model(pixel_values=self._pixels(images)).last_hidden_state[:, 1:]  # no CLS
+        side = round(hidden.shape[1] ** 0.5)
+        maps = hidden.transpose(1, 2).reshape(hidden.shape[0], hidden.shape[2], side, side)
+        return torch.nn.functional.adaptive_avg_pool2d(maps, grid).flatten(2).transpose(1, 2).float().cpu()
+
+    @torch.inference_mode()
+    def encode_images(self, images: torch.Tensor) -> torch.Tensor:
+        """Projected image features [B, image_dim] of RGB images [B, 3, H, W] with values in [0, 1]."""
+        x = self._pixels(images)
         features = self.model.encode_image(x) if self._open_clip else self.model.get_image_features(pixel_values=x)
         if not isinstance(features, torch.Tensor):  # transformers 5 may return an output object
             features = features.pooler_output

@@ -26,6 +26,7 @@ from fg_drake.errors import FgDrakeError
 from fg_drake.learning.checkpoint import load_checkpoint
 from fg_drake.learning.dataset_format import read_index
 from fg_drake.learning.evaluate import score_with_checkpoint
+from fg_drake.learning.image_features import ImageFeatures
 from fg_drake.learning.samples import InstructionFn, KnowledgeSource, ShardStore, evaluation_specs
 from fg_drake.learning.splits import items, load_split
 from fg_drake.learning.text_features import TextFeatures
@@ -118,7 +119,7 @@ def choose_threshold(best: np.ndarray, compatible: np.ndarray, keep: float) -> f
 
 def calibrate(checkpoint: Path, dataset: Path, features: TextFeatures, knowledge: KnowledgeSource,
               instruction: InstructionFn, keep: float = 0.9, part: str = "val", max_incompatible: int = 1000,
-              seed: int = 0, device: str = "cpu") -> Calibration:
+              seed: int = 0, device: str = "cpu", images: ImageFeatures | None = None) -> Calibration:
     """Score the part's labelled pairs (every compatible one, up to ``max_incompatible`` others, drawn with
     ``seed``) with the checkpoint on the split it was trained on, and choose the threshold for ``keep``."""
     _check_keep(keep)  # before minutes of scoring
@@ -132,7 +133,7 @@ def calibrate(checkpoint: Path, dataset: Path, features: TextFeatures, knowledge
     others = np.random.default_rng(seed).permutation(others)[:max_incompatible]
     chosen = np.sort(np.concatenate([np.flatnonzero(compatible), others]))
     specs, compatible = [specs[i] for i in chosen], compatible[chosen]
-    pairs = score_with_checkpoint(checkpoint, store, specs, features, knowledge, instruction, seed, device)
+    pairs = score_with_checkpoint(checkpoint, store, specs, features, knowledge, instruction, seed, device, images)
     best = np.array([float(np.max(p.scores)) for p in pairs])
     threshold = choose_threshold(best, compatible, keep)
     rows = [rejection_rates(best, compatible, t) for t in sorted({*TABLE_THRESHOLDS, threshold})]

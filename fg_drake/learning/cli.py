@@ -24,7 +24,12 @@ def _add_text_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--encoder-path", type=Path, default=None, help="local weights for bert / clip")
     parser.add_argument("--knowledge", type=Path, default=None, help="knowledge base folder (default: shipped)")
     parser.add_argument("--text-cache", type=Path, default=None,
-                        help="on-disk text feature cache (default: RUNS/.text_cache; calibrate: the user cache)")
+                        help="on-disk text (and image token) feature cache (default: RUNS/.text_cache; calibrate: "
+                             "the user cache)")
+    parser.add_argument("--image-encoder-path", type=Path, default=None,
+                        help="local transformers CLIP folder: train reads its patch features as the geometric "
+                             "branch's image tokens (image_source precomputed); evaluate and calibrate need it "
+                             "for checkpoints trained so")
     parser.add_argument("--threads", type=int, default=None, help="torch intra-op threads")
     parser.add_argument("--device", default="cpu", help="torch device of the model (cpu, cuda, cuda:1 ...)")
 
@@ -132,7 +137,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     calibrate.set_defaults(func=_calibrate)
 
 
-def _text_setup(args: argparse.Namespace, default_cache: Path):
+def _encoder_setup(args: argparse.Namespace, default_cache: Path):
     import torch
 
     from fg_drake.knowledge.base import KnowledgeBase
@@ -143,7 +148,13 @@ def _text_setup(args: argparse.Namespace, default_cache: Path):
         torch.set_num_threads(args.threads)
     encoder = encoder_from_config(args.encoder, args.encoder_path)
     cache = EncodingCache(args.text_cache or default_cache)
-    return TextFeatures(encoder, cache), KnowledgeBase(args.knowledge), random_instruction
+    images = None
+    if args.image_encoder_path is not None:
+        from fg_drake.knowledge.encoders import ClipEncoder
+        from fg_drake.learning.image_features import ImageFeatures
+
+        images = ImageFeatures(ClipEncoder(args.image_encoder_path), cache)
+    return TextFeatures(encoder, cache), KnowledgeBase(args.knowledge), random_instruction, images
 
 
 def _train(args: argparse.Namespace) -> int:
@@ -162,6 +173,9 @@ def _train(args: argparse.Namespace) -> int:
         variants.append(f"rank{args.rank_weight:g}")
     if args.labels != "positive":
         variants.append(args.labels)
+    if args.image_encoder_path is not None:
+        overrides["image_source"] = "precomputed"
+        variants.append("clipimg")
     config = preset(args.config, tuple(args.ablation), **overrides)
     train_config = TrainConfig(seed=args.seed, num_workers=args.workers, max_samples_per_epoch=args.max_samples,
                                item=args.item, rank_weight=args.rank_weight, labels=args.labels)
@@ -172,10 +186,10 @@ def _train(args: argparse.Namespace) -> int:
     if args.lr is not None:
         train_config = replace(train_config, lr=args.lr)
     label = "+".join([args.method, *([] if args.config == "fast" else [args.config]), *variants])
-    features, knowledge, instruction = _text_setup(args, args.out / ".text_cache")
+    features, knowledge, instruction, images = _encoder_setup(args, args.out / ".text_cache")
     trainer = Trainer(args.method, label, args.setting, args.fold, args.dataset,
                       run_dir(args.out, label, args.setting, args.fold), config, train_config, features,
-                      knowledge, instruction, device=args.device)
+                      knowledge, instruction, device=args.device, images=images)
     if args.resume and trainer.resume():
         print(f"resuming {label} {args.setting} fold {args.fold} after epoch {trainer.epoch}")
     result = trainer.run()
@@ -187,11 +201,11 @@ def _train(args: argparse.Namespace) -> int:
 def _evaluate(args: argparse.Namespace) -> int:
     from fg_drake.learning.evaluate import evaluate_all
 
-    features, knowledge, instruction = _text_setup(args, args.runs / ".text_cache")
+    features, knowledge, instruction, images = _encoder_setup(args, args.runs / ".text_cache")
     out = args.out or args.runs / "evaluation"
     evaluate_all(args.dataset, args.runs, out, features, knowledge, instruction, tuple(args.settings),
                  tuple(args.folds), args.methods, device=args.device, part=args.part, grasp_labels=args.labels,
-                 oracle=args.oracle)
+                 oracle=args.oracle, images=images)
     print(f"results, map.png and precision-recall plots in {out}")
     return 0
 
@@ -205,9 +219,9 @@ def _calibrate(args: argparse.Namespace) -> int:
     )
     from fg_drake.paths import user_cache_dir
 
-    features, knowledge, instruction = _text_setup(args, user_cache_dir() / "text")
+    features, knowledge, instruction, images = _encoder_setup(args, user_cache_dir() / "text")
     calibration = calibrate(args.checkpoint, args.dataset, features, knowledge, instruction, args.keep,
-                            max_incompatible=args.max_incompatible, device=args.device)
+                            max_incompatible=args.max_incompatible, device=args.device, images=images)
     print_calibration(calibration)
     out = args.out or calibration_path(args.checkpoint)
     write_calibration(calibration, out)

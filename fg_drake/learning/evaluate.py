@@ -25,6 +25,7 @@ from fg_drake.learning.baselines import (
 from fg_drake.learning.checkpoint import load_checkpoint
 from fg_drake.learning.dataset_format import UNLABELLED, read_index, shard_path
 from fg_drake.learning.evaluator import GraspScorer, config_from_dict
+from fg_drake.learning.image_features import ImageFeatures, check_image_encoder
 from fg_drake.learning.metrics import GROUPINGS, METRICS, ScoredPair, pair_metrics
 from fg_drake.learning.samples import (
     Collator,
@@ -97,16 +98,18 @@ def model_from_checkpoint(path: Path, device: str = "cpu") -> tuple[GraspScorer,
 
 def score_with_checkpoint(path: Path, store: ShardStore, specs: list[ItemSpec], features: TextFeatures,
                           knowledge: KnowledgeSource, instruction: InstructionFn, seed: int = 0,
-                          device: str = "cpu") -> list[ScoredPair]:
-    """Scores of the ``specs`` items by a trained checkpoint, with the texts and points its training used."""
+                          device: str = "cpu", images: ImageFeatures | None = None) -> list[ScoredPair]:
+    """Scores of the ``specs`` items by a trained checkpoint, with the texts and points its training used
+    (and, for a checkpoint that reads precomputed image tokens, ``images`` of the same CLIP)."""
     model, meta = model_from_checkpoint(path, device)
+    check_image_encoder(path, meta, model.config, images)
     train_config = meta["train_config"]
     texts = dataset_texts(store, knowledge, instruction, features, model.config,
                           train_config["paragraphs_per_name"], train_config["instructions_per_pair"],
                           train_config["seed"])
     samples = GraspSamples(store, texts, model.config.num_points, specs, None, seed)
     known = KnownConcepts.from_dict(meta["known"])
-    return score_pairs(model, samples, Collator(features, known, model.config))
+    return score_pairs(model, samples, Collator(features, known, model.config, images))
 
 
 ORACLE_LABEL = "oracle_parts"  # the part-knowledge ceiling's row (baselines.part_oracle_prediction)
@@ -133,7 +136,8 @@ def part_oracle_pairs(store: ShardStore, specs: list[ItemSpec]) -> list[ScoredPa
 
 def evaluate_split(split: Split, store: ShardStore, runs: dict[str, Path], features: TextFeatures,
                    knowledge: KnowledgeSource, instruction: InstructionFn, seed: int = 0, device: str = "cpu",
-                   part: str = "test", oracle: bool = False) -> dict[str, list[ScoredPair]]:
+                   part: str = "test", oracle: bool = False, images: ImageFeatures | None = None
+                   ) -> dict[str, list[ScoredPair]]:
     """Scored pairs of one part of a split (the test part; "val" is what picked the epochs, "train" shows how well
     a run fits its own data) per method label, TAG always included, the part-knowledge ceiling with ``oracle``."""
     specs = evaluation_specs(store, items(split, store.index, part))
@@ -143,7 +147,8 @@ def evaluate_split(split: Split, store: ShardStore, runs: dict[str, Path], featu
     if oracle:
         results[ORACLE_LABEL] = part_oracle_pairs(store, specs)
     for label, path in runs.items():
-        results[label] = score_with_checkpoint(path, store, specs, features, knowledge, instruction, seed, device)
+        results[label] = score_with_checkpoint(path, store, specs, features, knowledge, instruction, seed, device,
+                                               images)
     return results
 
 
@@ -178,10 +183,10 @@ def evaluate_all(dataset: Path, runs: Path, out: Path, features: TextFeatures, k
                  instruction: InstructionFn, settings: tuple[str, ...] = SETTINGS,
                  folds: tuple[int, ...] = tuple(range(NUM_FOLDS)), labels: list[str] | None = None,
                  device: str = "cpu", part: str = "test", grasp_labels: str = "positive",
-                 oracle: bool = False) -> dict[str, Any]:
+                 oracle: bool = False, images: ImageFeatures | None = None) -> dict[str, Any]:
     """Evaluate every run (and TAG, and with ``oracle`` the part-knowledge ceiling) per setting and fold on one
     part of each split (the test part unless told), against the ``grasp_labels`` kind of label; write
-    results.json, map.png, pr_<setting>.png."""
+    results.json, map.png, pr_<setting>.png. ``images``: the CLIP image tokens of runs that read them."""
     index = read_index(dataset)
     store = ShardStore(index, grasp_labels)
     per_fold: dict[str, dict[str, dict[int, dict[str, float]]]] = defaultdict(lambda: defaultdict(dict))
@@ -191,7 +196,7 @@ def evaluate_all(dataset: Path, runs: Path, out: Path, features: TextFeatures, k
             split = load_split(index, setting, fold)
             runs_here = discover_runs(runs, setting, fold, labels)
             for label, pairs in evaluate_split(split, store, runs_here, features, knowledge, instruction,
-                                               device=device, part=part, oracle=oracle).items():
+                                               device=device, part=part, oracle=oracle, images=images).items():
                 per_fold[label][setting][fold] = pair_metrics(pairs)
                 pooled[setting][label] += pairs
     summary = summarise(per_fold)

@@ -42,7 +42,7 @@ from fg_drake.learning.pointnet2 import GlobalSetAbstraction, MsgSpec, PointNet2
 
 FUSIONS: tuple[str, ...] = ("cross_attention", "concat", "film")
 GRASP_CONDITIONING: tuple[str, ...] = ("in_cloud", "cached_object")
-IMAGE_SOURCES: tuple[str, ...] = ("cnn", "precomputed")
+IMAGE_SOURCES: tuple[str, ...] = ("cnn", "precomputed", "none")
 GRIPPER_SCALE = 0.1  # m; grasp-frame coordinates are divided by it so the hand spans about one unit
 
 
@@ -134,6 +134,7 @@ PRESETS: dict[str, EvaluatorConfig] = {
 ABLATIONS: dict[str, dict[str, Any]] = {
     "no_semantic": {"semantic": False},
     "no_geometric": {"geometric": False},
+    "no_image": {"image_source": "none"},
     "no_object_knowledge": {"object_knowledge": False},
     "no_task_knowledge": {"task_knowledge": False},
     "fusion_concat": {"fusion": "concat"},
@@ -320,14 +321,18 @@ class SemanticBranch(nn.Module):
 
 
 class ImageTokens(nn.Module):
-    """Image tokens [B, T, img_dim]: a small CNN trained with the evaluator on the object crop, or a
-    projection of precomputed tokens (CLIP patch features) when ``image_source`` is ``precomputed``."""
+    """Image tokens [B, T, img_dim]: a small CNN trained with the evaluator on the object crop; a
+    projection of precomputed tokens (CLIP patch features) when ``image_source`` is ``precomputed``; or,
+    with ``none``, one token of zeros, so the geometric branch attends to the geometric description alone
+    (a CNN learned from scratch does not carry over to unseen classes: docs/results.md)."""
 
     def __init__(self, config: EvaluatorConfig) -> None:
         super().__init__()
         self.config = config
         if config.image_source == "precomputed":
             self.project = nn.Linear(config.image_token_dim, config.img_dim)
+            return
+        if config.image_source == "none":
             return
         layers: list[nn.Module] = []
         c_in = 3
@@ -344,6 +349,8 @@ class ImageTokens(nn.Module):
     def forward(self, image: torch.Tensor) -> torch.Tensor:
         if self.config.image_source == "precomputed":
             return self.project(image)
+        if self.config.image_source == "none":
+            return image.new_zeros(image.shape[0], 1, self.config.img_dim)
         mean = image.new_tensor([0.485, 0.456, 0.406]).view(1, 3, 1, 1)
         std = image.new_tensor([0.229, 0.224, 0.225]).view(1, 3, 1, 1)
         features = F.adaptive_avg_pool2d(self.cnn((image - mean) / std), self.config.image_grid)

@@ -28,6 +28,7 @@ from fg_drake.learning.dataset_format import (
     shard_path,
 )
 from fg_drake.learning.evaluator import EvaluatorConfig, ObjectInputs
+from fg_drake.learning.image_features import ImageFeatures
 from fg_drake.learning.text_features import TextFeatures
 
 NAME_LENGTH = 16  # tokens for class / task names (word-embedding and graph baselines)
@@ -225,10 +226,23 @@ class GraspSamples(Dataset):
 
 
 class Collator:
-    """Stacks items into ObjectInputs + grasps + labels, looking up the pre-encoded text features."""
+    """Stacks items into ObjectInputs + grasps + labels, looking up the pre-encoded text features and, for a
+    model with precomputed image tokens, the crops' tokens."""
 
-    def __init__(self, features: TextFeatures, known: KnownConcepts, config: EvaluatorConfig) -> None:
+    def __init__(self, features: TextFeatures, known: KnownConcepts, config: EvaluatorConfig,
+                 images: ImageFeatures | None = None) -> None:
+        if config.image_source == "precomputed" and images is None:
+            raise FgDrakeError(f"evaluator config '{config.name}' reads precomputed image tokens: "
+                               "the collator needs their ImageFeatures")
         self.features, self.known, self.lengths = features, known, config.text_lengths
+        self.images, self.image_grid = (images if config.image_source == "precomputed" else None), config.image_grid
+
+    def image(self, items: list[dict[str, Any]]) -> torch.Tensor:
+        """The crops [B, 3, H, W] in [0, 1], or their precomputed tokens [B, T, D]."""
+        crops = [item["image"] for item in items]
+        if self.images is not None:
+            return self.images.batch(crops, self.image_grid)
+        return torch.from_numpy(np.stack(crops)).float() / 255.0
 
     def objects(self, items: list[dict[str, Any]]) -> ObjectInputs:
         f, lengths = self.features, self.lengths
@@ -236,7 +250,7 @@ class Collator:
         tasks = [item["task"] for item in items]
         return ObjectInputs(
             points=torch.from_numpy(np.stack([item["points"] for item in items])),
-            image=torch.from_numpy(np.stack([item["image"] for item in items])).float() / 255.0,
+            image=self.image(items),
             instruction=f.batch([i["instruction"] for i in items], lengths["instruction"]),
             object_semantic=f.batch([i["object_semantic"] for i in items], lengths["object"]),
             task_semantic=f.batch([i["task_semantic"] for i in items], lengths["task"]),

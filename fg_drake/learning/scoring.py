@@ -15,6 +15,7 @@ import torch
 from fg_drake.errors import FgDrakeError
 from fg_drake.learning.baselines import KnownConcepts
 from fg_drake.learning.evaluate import model_from_checkpoint
+from fg_drake.learning.image_features import ImageFeatures, check_image_encoder
 from fg_drake.learning.samples import NAME_LENGTH, Collator, KnowledgeSource, resample
 from fg_drake.learning.text_features import TextFeatures
 
@@ -23,14 +24,16 @@ class TaskGraspScorer:
     """A loaded evaluator plus the text features it needs; ``score`` encodes the object once per call."""
 
     def __init__(self, checkpoint: Path, features: TextFeatures, knowledge: KnowledgeSource, seed: int = 0,
-                 device: str = "cpu") -> None:
+                 device: str = "cpu", images: ImageFeatures | None = None) -> None:
+        """``images``: the CLIP image tokens of a checkpoint that reads them (the CLIP it was trained on)."""
         self.device = device
         self.model, meta = model_from_checkpoint(checkpoint, device)
+        check_image_encoder(checkpoint, meta, self.model.config, images)
         if features.dim != self.model.config.text_dim:
             raise FgDrakeError(f"checkpoint {checkpoint} was trained with {self.model.config.text_dim}-d text "
                                f"features, the configured encoder gives {features.dim}-d")
         self.features, self.knowledge, self.seed = features, knowledge, seed
-        self.collator = Collator(features, KnownConcepts.from_dict(meta["known"]), self.model.config)
+        self.collator = Collator(features, KnownConcepts.from_dict(meta["known"]), self.model.config, images)
 
     def _texts(self, class_name: str, task: str, instruction: str) -> dict[str, str]:
         lengths = self.model.config.text_lengths

@@ -40,6 +40,7 @@ from fg_drake.learning.evaluator import (
     config_from_dict,
     config_to_dict,
 )
+from fg_drake.learning.image_features import ImageFeatures
 from fg_drake.learning.metrics import mean_ap
 from fg_drake.learning.samples import (
     NAME_LENGTH,
@@ -142,18 +143,29 @@ class Trainer:
 
     def __init__(self, method: str, label: str, setting: str, fold: int, dataset: Path, run_dir: Path,
                  config: EvaluatorConfig, train_config: TrainConfig, features: TextFeatures,
-                 knowledge: KnowledgeSource, instruction: InstructionFn, device: str = "cpu") -> None:
+                 knowledge: KnowledgeSource, instruction: InstructionFn, device: str = "cpu",
+                 images: ImageFeatures | None = None) -> None:
+        """``images``: the CLIP image tokens a config with ``image_source: precomputed`` reads."""
         self.device = torch.device(device)
         self.method, self.label, self.setting, self.fold = method, label, setting, fold
         self.run_dir, self.train_config = Path(run_dir), train_config
         if features.dim != config.text_dim:
             config = replace(config, text_dim=features.dim)
+        if config.image_source == "precomputed":
+            if images is None:
+                raise FgDrakeError(f"{label}: image_source 'precomputed' needs a CLIP's image tokens "
+                                   "(--image-encoder-path)")
+            config = replace(config, image_token_dim=images.dim)
         self.config = config
+        self.image_encoder = images.identity if config.image_source == "precomputed" else None
         index = read_index(dataset)
         split = load_split(index, setting, fold)
         self.held_out = {"val": list(split.val), "test": list(split.test)}
         self.store = ShardStore(index, train_config.labels)
         train_pairs = items(split, index, "train")
+        if self.image_encoder is not None:  # every view a train or validation item can draw, encoded up front
+            for position in sorted({i for i, _ in train_pairs} | {i for i, _ in items(split, index, "val")}):
+                images.add(self.store[position].rgb.transpose(0, 3, 1, 2), config.image_grid)
         self.known = known_concepts(self.store, train_pairs)
         texts = dataset_texts(self.store, knowledge, instruction, features, config,
                               train_config.paragraphs_per_name, train_config.instructions_per_pair,
@@ -165,8 +177,9 @@ class Trainer:
             raise FgDrakeError(f"{setting} fold {fold}: fewer than two labelled training items in {dataset}")
         val_specs = evaluation_specs(self.store, items(split, index, "val"))[: train_config.max_val_pairs]
         self.val_set = GraspSamples(self.store, texts, config.num_points, val_specs, None, train_config.seed)
-        self.collator = Collator(features, self.known, config)
-        self.train_collator = PairCollator(features, self.known, config) if train_config.item == "pair" else self.collator
+        self.collator = Collator(features, self.known, config, images)
+        self.train_collator = (PairCollator(features, self.known, config, images) if train_config.item == "pair"
+                               else self.collator)
         torch.manual_seed(train_config.seed)
         name_vectors = (features.vectors(list(self.known.classes), NAME_LENGTH),
                         features.vectors(list(self.known.tasks), NAME_LENGTH))
@@ -181,7 +194,7 @@ class Trainer:
             "method": self.method, "label": self.label, "setting": self.setting, "fold": self.fold,
             "evaluator_config": config_to_dict(self.config), "train_config": self.train_config.to_dict(),
             "known": self.known.to_dict(), "held_out": self.held_out, "epoch": self.epoch,
-            "best_metric": self.best_metric,
+            "best_metric": self.best_metric, "image_encoder": self.image_encoder,
         }
 
     def _save(self, name: str) -> Path:
@@ -205,6 +218,7 @@ class Trainer:
             ("fold", self.fold, meta.get("fold")),
             ("evaluator_config", config_to_dict(self.config), _with_defaults(meta.get("evaluator_config"))),
             ("train_config", same_run(self.train_config.to_dict()), same_run(meta.get("train_config", {}))),
+            ("image_encoder", self.image_encoder, meta.get("image_encoder")),
         ):
             if json.loads(json.dumps(recorded)) != json.loads(json.dumps(value)):
                 raise FgDrakeError(f"cannot resume from {path}: its '{key}' differs from this run's")

@@ -152,20 +152,23 @@ def _resources(method: str, checkpoint: Path | None, text_cache: Path, clip_path
                ) -> TogResources:
     from fg_drake.knowledge.base import KnowledgeBase
     from fg_drake.knowledge.encoders import ClipEncoder, EncodingCache, MiniLMEncoder
+    from fg_drake.learning.image_features import ImageFeatures
     from fg_drake.learning.scoring import TaskGraspScorer
     from fg_drake.learning.text_features import TextFeatures
 
     known = KnownConcepts.from_dict(_checkpoint_meta(checkpoint)["known"]) if checkpoint else None
     held_out = HeldOut.from_meta(_checkpoint_meta(checkpoint)) if checkpoint else None
+    clip_encoder = ClipEncoder(clip_path, model_name=clip_model or None) if clip_path else None
     scorer = affordance = None
     if method != "tag":
         trained = _checkpoint_meta(checkpoint).get("method")
         if trained != method:
             raise FgDrakeError(f"tog.checkpoint: {checkpoint} is a {trained} checkpoint, tog.method is {method}")
         encoder, cache, knowledge = MiniLMEncoder(), EncodingCache(text_cache), KnowledgeBase()
-        scorer = TaskGraspScorer(checkpoint, TextFeatures(encoder, cache), knowledge)
+        images = ImageFeatures(clip_encoder, cache) if clip_encoder is not None else None
+        scorer = TaskGraspScorer(checkpoint, TextFeatures(encoder, cache), knowledge, images=images)
         affordance = AffordanceScorer(knowledge, encoder, cache)
-    clip = ClipFeatures(ClipEncoder(clip_path, model_name=clip_model or None)) if clip_path else None
+    clip = ClipFeatures(clip_encoder) if clip_encoder is not None else None
     return TogResources(scorer, known, clip, checkpoint, held_out, affordance)
 
 
@@ -204,8 +207,7 @@ def tog_resources(setup: TrialSetup) -> TogResources:
     needs_checkpoint = config.method != "tag" or config.classes_from != "list" or config.tasks_from != "list"
     checkpoint = checkpoint_path(config) if needs_checkpoint else None
     text_cache = Path(config.text_cache).expanduser() if config.text_cache else user_cache_dir() / "text"
-    clip = config.clip_path if config.grounding == "clip" else ""
-    resources = _resources(config.method, checkpoint, text_cache, clip, config.clip_model)
+    resources = _resources(config.method, checkpoint, text_cache, config.clip_path, config.clip_model)
     if config.rejection == "score":
         reject_threshold(config, resources)  # a missing or stale calibration fails the run before any trial
     else:

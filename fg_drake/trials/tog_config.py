@@ -61,7 +61,7 @@ class TogConfig:
     # object among others is cut along its colours when a part of it looks more like the class than any whole
     # segment does (fg_drake.perception.colour_split; for clutter, where objects touch)
     grounding: str = "geometry"  # geometry (catalog shape prototypes) | clip | oracle (label image)
-    clip_path: str = ""  # local CLIP weights (folder or open_clip file) for grounding: clip
+    clip_path: str = ""  # local CLIP weights (folder or open_clip file): grounding clip; a checkpoint's image tokens
     clip_model: str = ""  # open_clip model name, e.g. ViT-B-32
     max_grounding_distance: float = 3.0  # geometry grounding: no segment closer than this is "not seen"
     distractors: list[int] = dc.field(default_factory=lambda: [0, 0])  # how many, inclusive range
