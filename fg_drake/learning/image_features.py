@@ -69,10 +69,9 @@ class ImageFeatures:
     def add(self, crops: Iterable[np.ndarray], grid: int) -> None:
         """Encode the [3, H, W] uint8 crops not in the table yet, in chunks."""
         pending = {key: crop for crop in crops if (key := crop_key(crop), grid) not in self._table}
-        keys = list(pending)
+        keys, source = list(pending), _CropsByKey(self.encoder, grid, pending)
         for start in range(0, len(keys), ENCODE_CHUNK):
             chunk = keys[start : start + ENCODE_CHUNK]
-            source = _CropsByKey(self.encoder, grid, pending)
             if self.cache is not None:
                 tokens, _ = self.cache.encode(source, chunk, grid * grid)
             else:
