@@ -221,14 +221,29 @@ def load_scenario(path: str | Path, overrides: dict | None = None) -> Scenario:
 def _set_dotted(obj: object, dotted: str, value: object, path: Path) -> None:
     *parents, last = dotted.split(".")
     for name in parents:
-        obj = getattr(obj, name)
-    if not hasattr(obj, last):
+        obj = getattr(obj, name, None)
+    if obj is None or not hasattr(obj, last):
         raise ScenarioError(f"{path}: override '{dotted}' names no scenario key")
     current = getattr(obj, last)
     if dc.is_dataclass(current) and not isinstance(value, type(current)):
         raise ScenarioError(f"{path}: override '{dotted}' names a section, not a key: set its keys one by one "
                             f"('{dotted}.{dc.fields(current)[0].name}', ...)")
-    setattr(obj, last, value)
+    if not _same_kind(value, current):
+        raise ScenarioError(f"{path}: override '{dotted}': expected a {type(current).__name__} like the "
+                            f"scenario's {current!r}, got {value!r}")
+    setattr(obj, last, float(value) if isinstance(current, float) else value)
+
+
+def _same_kind(value: object, current: object) -> bool:
+    """Whether an override's value can take the place of the key's current one (an int for a float; a bool is
+    not an int); a key whose value is None or another type takes anything, and validation judges it."""
+    if isinstance(current, bool) or isinstance(value, bool):
+        return isinstance(current, bool) == isinstance(value, bool) or current is None
+    if isinstance(current, (int, float)):
+        return isinstance(value, (int, float)) and (isinstance(current, float) or isinstance(value, int))
+    if isinstance(current, (str, list, dict)):
+        return isinstance(value, type(current))
+    return True
 
 
 def validate(scenario: Scenario, path: Path | str) -> None:

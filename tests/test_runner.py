@@ -40,6 +40,16 @@ def test_rerun_resumes_without_repeating(tmp_path):
     assert summary["settings"]["task_agnostic"]["trials"] == 2
 
 
+def test_a_folder_resumes_only_the_scenario_its_trials_ran(tmp_path, capsys):
+    scenario = str(scenarios_dir() / "quickstart.yaml")
+    assert main(["run", scenario, "--trials", "1", "--out", str(tmp_path)]) == 0
+    assert main(["run", scenario, "--trials", "1", "--set", "random_seed=5", "--out", str(tmp_path)]) == 2
+    error = capsys.readouterr().err
+    assert f"{tmp_path / 'scenario.yaml'}: the trials in {tmp_path} ran another scenario (random_seed:" in error
+    assert main(["run", scenario, "--trials", "1", "--set", "sampler.friction=0.3", "--out", str(tmp_path)]) == 2
+    assert len((tmp_path / "trials.jsonl").read_text().splitlines()) == 1  # nothing mixed in, nothing lost
+
+
 def test_method_override_needs_a_tog_scenario(tmp_path, capsys):
     scenario = str(scenarios_dir() / "quickstart.yaml")
     assert main(["run", scenario, "--method", "tag", "--out", str(tmp_path)]) == 2

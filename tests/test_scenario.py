@@ -5,7 +5,7 @@ from pathlib import Path
 import pytest
 
 from fg_drake.cli import main
-from fg_drake.errors import ScenarioError
+from fg_drake.errors import FgDrakeError, ScenarioError
 from fg_drake.paths import scenarios_dir
 from fg_drake.scenario import Scenario, load_scenario
 
@@ -32,6 +32,29 @@ def test_overrides_apply(tmp_path):
         load_scenario(write(tmp_path, "random_seed: 1\n"), {"sampler": {"num_grasps": 50}})
     with pytest.raises(ScenarioError, match="override 'sampler.grasps' names no scenario key"):
         load_scenario(write(tmp_path, "random_seed: 1\n"), {"sampler.grasps": 50})
+    with pytest.raises(ScenarioError, match="override 'tog.method' names no scenario key"):  # no tog section
+        load_scenario(write(tmp_path, "random_seed: 1\n"), {"tog.method": "tag"})
+
+
+def test_set_overrides_any_key_with_a_yaml_value_of_the_keys_kind(tmp_path):
+    from fg_drake.trials.cli import parse_settings
+
+    overrides = parse_settings(["sampler.rim_pinch=true", "sampler.friction=1", "tog.distractors=[2, 4]",
+                                "tog.clip_path=~/clip"])
+    assert overrides == {"sampler.rim_pinch": True, "sampler.friction": 1, "tog.distractors": [2, 4],
+                         "tog.clip_path": "~/clip"}
+    scenario = load_scenario(scenarios_dir() / "tog" / "clutter_light.yaml", overrides)
+    assert scenario.sampler.rim_pinch is True and scenario.tog.distractors == [2, 4]
+    assert isinstance(scenario.sampler.friction, float) and scenario.sampler.friction == 1.0
+    path = write(tmp_path, "random_seed: 1\n")
+    for key, value, expected in (("trials.count", "3", "int"), ("sampler.rim_pinch", 1, "bool"),
+                                 ("trials.count", True, "int"), ("sampler.friction", "high", "float")):
+        with pytest.raises(ScenarioError, match=rf"override '{key}': expected a {expected} .* got {value!r}"):
+            load_scenario(path, {key: value})
+    with pytest.raises(FgDrakeError, match="--set 'sampler.rim_pinch': expected KEY=VALUE"):
+        parse_settings(["sampler.rim_pinch"])
+    with pytest.raises(FgDrakeError, match="not valid YAML"):
+        parse_settings(["tog.distractors=[2, 4"])
 
 
 @pytest.mark.parametrize("path", sorted(scenarios_dir().rglob("*.yaml")), ids=lambda p: p.name)

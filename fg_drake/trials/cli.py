@@ -26,6 +26,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         "checkpoint held out (test, or validation for choosing a ranking or a checkpoint); overrides "
                         "tog.classes_from / tasks_from where the scenario draws from one of them (the default "
                         "output folder gets _POOL appended)")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="settings",
+                        help="override any scenario key by its dotted name, the value read as YAML (repeatable; "
+                        "e.g. --set sampler.rim_pinch=true --set tog.distractors=[2,4]); the flags above win")
     parser.add_argument("--meshcat", action="store_true", help="show the run live in meshcat (localhost)")
     parser.add_argument("--workers", type=int, default=1, help="run trials on a local Ray instance with N workers")
     parser.add_argument("--ray-address", help="run trials on an existing Ray cluster at HOST:PORT")
@@ -39,7 +42,7 @@ def _run(args: argparse.Namespace) -> int:
 
     check_workers(args.workers, args.ray_address)
 
-    overrides = {}
+    overrides = parse_settings(args.settings)
     if args.trials is not None:
         if args.trials < 1:
             raise FgDrakeError(f"--trials: must be at least 1, got {args.trials}")
@@ -54,8 +57,8 @@ def _run(args: argparse.Namespace) -> int:
     if any(key.startswith("tog.") for key in overrides) or args.pool:
         tog = load_scenario(args.scenario).tog
         if tog is None:
-            raise FgDrakeError(f"{args.scenario}: --method / --checkpoint / --end-after / --pool need a scenario "
-                               "with a tog section")
+            raise FgDrakeError(f"{args.scenario}: --method / --checkpoint / --end-after / --pool / --set tog.* need "
+                               "a scenario with a tog section")
         if args.pool:
             overrides.update(pool_overrides(tog, args.pool, args.scenario))
     scenario = load_scenario(args.scenario, overrides)
@@ -67,6 +70,22 @@ def _run(args: argparse.Namespace) -> int:
         print(f"meshcat: {meshcat.web_url()}")
     run_trials(scenario, out_dir, meshcat, workers=args.workers, ray_address=args.ray_address)
     return 0
+
+
+def parse_settings(settings: list[str]) -> dict:
+    """``--set KEY=VALUE`` items as overrides; each value is read as YAML (true, 0.5, [2, 4], a string)."""
+    import yaml
+
+    overrides = {}
+    for item in settings:
+        key, sep, text = item.partition("=")
+        if not sep or not key.strip():
+            raise FgDrakeError(f"--set '{item}': expected KEY=VALUE, e.g. sampler.rim_pinch=true")
+        try:
+            overrides[key.strip()] = yaml.safe_load(text)
+        except yaml.YAMLError as error:
+            raise FgDrakeError(f"--set '{item}': the value is not valid YAML ({error})") from None
+    return overrides
 
 
 def pool_overrides(tog: TogConfig, part: str, scenario: Path) -> dict:

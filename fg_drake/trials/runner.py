@@ -6,6 +6,7 @@ import json
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
+import yaml
 from pydrake.geometry import Meshcat, MeshcatParams
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
@@ -22,6 +23,9 @@ from fg_drake.trials.tally import print_tally, tally, wide_console
 from fg_drake.trials.worker import run_trial_from_text, scenario_text
 
 RECORDS_FILE, SUMMARY_FILE, PLOT_FILE = "trials.jsonl", "summary.json", "summary.png"
+SCENARIO_FILE = "scenario.yaml"  # the scenario the folder's trials ran, overrides included
+# what a resumed run may change: how many trials, how processes are recycled, where the file and folder are
+RESUMABLE_KEYS = ("source_path", "trials.count", "trials.trials_per_process", "trials.output_dir")
 
 
 def start_meshcat() -> Meshcat:
@@ -37,6 +41,48 @@ def _resume(path: Path) -> list[TrialRecord]:
     if path.exists() and len([l for l in path.read_text().splitlines() if l.strip()]) != len(records):
         path.write_text("".join(r.to_json() + "\n" for r in records))
     return records
+
+
+class _TagsAsKeys(yaml.SafeLoader):
+    """Reads Drake's tagged YAML (``!Rpy``, ``!UniformDiscrete``) with each tag as a key "!" of its mapping."""
+
+
+def _tag_as_key(loader: yaml.SafeLoader, tag: str, node: yaml.Node) -> object:
+    if isinstance(node, yaml.MappingNode):
+        return {"!": tag, **loader.construct_mapping(node, deep=True)}
+    if isinstance(node, yaml.SequenceNode):
+        return loader.construct_sequence(node, deep=True)
+    return loader.construct_scalar(node)
+
+
+_TagsAsKeys.add_multi_constructor("!", _tag_as_key)
+
+
+def _flat(data: object, prefix: str = "") -> dict[str, object]:
+    if not isinstance(data, dict):
+        return {prefix: data}
+    flat: dict[str, object] = {}
+    for key, value in data.items():
+        flat.update(_flat(value, f"{prefix}.{key}" if prefix else str(key)))
+    return flat
+
+
+def check_same_scenario(out_dir: Path, scenario: Scenario, finished: bool) -> None:
+    """Record the scenario a folder's trials run; a resumed run (``finished`` trials there) must run the same
+    one, up to ``RESUMABLE_KEYS``, or its trials would mix draws or settings with those already there."""
+    path, text = out_dir / SCENARIO_FILE, scenario_text(scenario)
+    if finished and path.is_file():
+        recorded, current = (
+            {k: v for k, v in _flat(yaml.load(t, Loader=_TagsAsKeys)).items() if k not in RESUMABLE_KEYS}
+            for t in (path.read_text(), text)
+        )
+        changed = sorted(k for k in set(recorded) | set(current) if recorded.get(k) != current.get(k))
+        if changed:
+            key = changed[0]
+            raise FgDrakeError(f"{path}: the trials in {out_dir} ran another scenario ({key}: {recorded.get(key)!r} "
+                               f"there, {current.get(key)!r} now, {len(changed)} keys differ); run into another "
+                               "--out folder, or with the same settings")
+    path.write_text(text)
 
 
 def trial_function(scenario: Scenario) -> Callable[..., TrialRecord]:
@@ -73,6 +119,7 @@ def run_trials(
     out_dir.mkdir(parents=True, exist_ok=True)
     records_path = out_dir / RECORDS_FILE
     records = _resume(records_path)
+    check_same_scenario(out_dir, scenario, finished=bool(records))
     done = {r.trial for r in records}
     todo = [i for i in range(scenario.trials.count) if i not in done]
     if done:
