@@ -66,23 +66,25 @@ class ImageFeatures:
         self.identity, self.dim = encoder.identity, int(encoder.image_token_dim)
         self._table: dict[tuple[str, int], torch.Tensor] = {}
 
-    def add(self, crops: Iterable[np.ndarray], grid: int) -> None:
-        """Encode the [3, H, W] uint8 crops not in the table yet, in chunks."""
-        pending = {key: crop for crop in crops if (key := crop_key(crop), grid) not in self._table}
-        keys, source = list(pending), _CropsByKey(self.encoder, grid, pending)
-        for start in range(0, len(keys), ENCODE_CHUNK):
-            chunk = keys[start : start + ENCODE_CHUNK]
+    def add(self, crops: Iterable[np.ndarray], grid: int) -> list[str]:
+        """Encode the [3, H, W] uint8 crops not in the table yet, in chunks; returns every crop's key."""
+        crops = list(crops)
+        keys = [crop_key(crop) for crop in crops]
+        pending = {key: crop for key, crop in zip(keys, crops) if (key, grid) not in self._table}
+        missing, source = list(pending), _CropsByKey(self.encoder, grid, pending)
+        for start in range(0, len(missing), ENCODE_CHUNK):
+            chunk = missing[start : start + ENCODE_CHUNK]
             if self.cache is not None:
                 tokens, _ = self.cache.encode(source, chunk, grid * grid)
             else:
                 tokens, _ = source.encode(chunk, grid * grid)
             for key, row in zip(chunk, tokens):
                 self._table[(key, grid)] = row.to(torch.float16)
+        return keys
 
     def batch(self, crops: list[np.ndarray], grid: int) -> torch.Tensor:
         """[B, grid**2, D] tokens of the crops (those not met before are encoded now)."""
-        self.add(crops, grid)
-        return torch.stack([self._table[(crop_key(crop), grid)].float() for crop in crops])
+        return torch.stack([self._table[(key, grid)].float() for key in self.add(crops, grid)])
 
 
 def check_image_encoder(checkpoint: Path | str, meta: dict[str, Any], config: EvaluatorConfig,
