@@ -45,6 +45,7 @@ def object_inputs(config: EvaluatorConfig, batch: int, rng: np.random.Generator)
     points = rng.standard_normal((batch, config.num_points, 3)).astype(np.float32) * [0.1, 0.02, 0.02]
     return ObjectInputs(
         points=torch.from_numpy(points.astype(np.float32)),
+        colours=torch.from_numpy(rng.random((batch, config.num_points, 3 * config.point_colour), dtype=np.float32)),
         image=torch.from_numpy(rng.random((batch, 3, IMAGE_SIZE, IMAGE_SIZE), dtype=np.float32)),
         instruction=text(TOKENS["instruction"]), object_semantic=text(TOKENS["object"]),
         task_semantic=text(TOKENS["task"]), object_geometric=text(1), task_geometric=text(1),

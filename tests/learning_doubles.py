@@ -94,6 +94,7 @@ def random_inputs(config: EvaluatorConfig, batch: int, seed: int = 0) -> ObjectI
 
     return ObjectInputs(
         points=torch.randn(batch, config.num_points, 3, generator=g) * 0.05,
+        colours=torch.rand(batch, config.num_points, 3 * config.point_colour, generator=g),
         image=torch.rand(batch, 3, 16, 16, generator=g),
         instruction=text(6), object_semantic=text(10), task_semantic=text(9),
         object_geometric=text(1), task_geometric=text(1),
@@ -149,9 +150,13 @@ def synthetic_shard(class_name: str, instance_id: str, rng: np.random.Generator,
         partial=(np.concatenate(partial)[:, 0] > 0).astype(np.int8),
         grasp=np.stack([left_held, ~left_held]) & compatible,
     )
+    def colours(xyz: np.ndarray) -> np.ndarray:  # the two halves are of different materials
+        return np.where(xyz[:, :1] > 0, [[40, 60, 200]], [[200, 60, 40]]).astype(np.uint8)
+
     return InstanceShard(
         class_name=class_name, instance_id=instance_id, tasks=TASKS,
         fused_cloud=points.astype(np.float32),
+        fused_colours=colours(points), partial_colours=colours(np.concatenate(partial)),
         partial_points=np.concatenate(partial).astype(np.float32),
         partial_offsets=np.array([0, len(partial[0]), len(points)], dtype=np.int64),
         rgb=rgb, intrinsics=np.tile(np.eye(3), (views, 1, 1)), X_OC=np.tile(np.eye(4), (views, 1, 1)),

@@ -127,6 +127,30 @@ def test_point_parts_put_every_point_on_the_part_it_was_rendered_on(built):
     assert knife.point_parts.grasp[:, TASKS.index("cut")].tolist() == [n == "handle" for n in knife.point_parts.names]
 
 
+def test_point_colours_are_the_colours_of_the_parts_the_points_lie_on(built):
+    """Where two parts differ in material, their points' colours differ the same way (on the channel where the
+    materials differ most), in the fused and in the single-view clouds."""
+    root, _ = built
+    _, loaded = shards(root)
+    compared = 0
+    for shard in loaded:
+        names = shard.point_parts.names
+        rgba = generate(shard.class_name, int(shard.instance_id.rsplit("_", 1)[1])).color_rgba
+        for colours, parts in ((shard.fused_colours, shard.point_parts.fused),
+                               (shard.partial_colours, shard.point_parts.partial)):
+            assert colours.dtype == np.uint8 and len(colours) == len(parts)
+            for i, first in enumerate(names):
+                for j, second in enumerate(names[:i]):
+                    difference = np.subtract(rgba[first][:3], rgba[second][:3])
+                    if np.abs(difference).max() < 0.2 or min((parts == i).sum(), (parts == j).sum()) < 20:
+                        continue
+                    channel = int(np.argmax(np.abs(difference)))
+                    seen = colours[parts == i, channel].mean() - colours[parts == j, channel].mean()
+                    assert np.sign(seen) == np.sign(difference[channel]), (shard.instance_id, first, second)
+                    compared += 1
+    assert compared >= 2
+
+
 def test_rerun_skips_finished_and_rebuilds_a_corrupt_shard(built):
     root, _ = built
     index, before = shards(root)

@@ -195,7 +195,8 @@ def test_grasp_patch_encodes_the_points_between_the_pads_in_the_grasp_frame():
     points = torch.tensor([[[0.001, 0.001, -0.001], [0.005, 0, 0], [0, 0.005, 0], [0, 0, 0.005], [0.3, 0.3, 0.3], [0.01, 0.01, 0]]],
                           requires_grad=True)
     X_OG = torch.eye(4).expand(1, 1, 4, 4)
-    patch(points, X_OG).sum().backward()
+    no_colour = torch.zeros(1, 6, 0)
+    patch(points, no_colour, X_OG).sum().backward()
     moved = points.grad.abs().sum(dim=-1)[0]
     assert (moved[:4] > 0).all() and (moved[4:] == 0).all()
     R = torch.linalg.qr(torch.randn(3, 3))[0]
@@ -204,10 +205,37 @@ def test_grasp_patch_encodes_the_points_between_the_pads_in_the_grasp_frame():
     X_moved = torch.eye(4)
     X_moved[:3, :3], X_moved[:3, 3] = R, t
     with torch.no_grad():
-        torch.testing.assert_close(patch(points @ R.T + t, X_moved.expand(1, 1, 4, 4)), patch(points, X_OG),
-                                   rtol=1e-4, atol=1e-5)
+        torch.testing.assert_close(patch(points @ R.T + t, no_colour, X_moved.expand(1, 1, 4, 4)),
+                                   patch(points, no_colour, X_OG), rtol=1e-4, atol=1e-5)
     with pytest.raises(FgDrakeError, match="grasp_patch"):
         preset("faithful", grasp_patch=16)
+
+
+def test_the_grasp_patch_reads_the_colours_of_the_points_between_the_pads_only():
+    torch.manual_seed(0)
+    patch = GraspPatch(2, (8, 16), colour_channels=3).eval()
+    points = torch.tensor([[[0.001, 0.0, 0.0], [0.0, 0.002, 0.0], [0.3, 0.3, 0.3]]])
+    colours = torch.tensor([[[0.1, 0.1, 0.1], [0.1, 0.1, 0.1], [0.5, 0.5, 0.5]]], requires_grad=True)
+    patch(points, colours, torch.eye(4).expand(1, 1, 4, 4)).sum().backward()
+    moved = colours.grad.abs().sum(dim=-1)[0]
+    assert (moved[:2] > 0).all() and moved[2] == 0
+
+
+@pytest.mark.parametrize("name", ["faithful", "fast"])
+def test_a_point_colour_model_scores_by_the_points_colours(name):
+    """With ``point_colour`` the same cloud scores differently in other colours; without it colours are not
+    an input at all (a zero-width tensor)."""
+    torch.manual_seed(0)
+    model = foundationgrasp(tiny_config(name, point_colour=True)).eval()
+    objects = random_inputs(model.config, 2)
+    assert objects.colours.shape == (*objects.points.shape[:2], 3)
+    X_OG = random_grasps(2, 3)
+    with torch.no_grad():
+        before = model.score_grasps(model.encode_object(objects), X_OG)
+        objects.colours = 1.0 - objects.colours
+        after = model.score_grasps(model.encode_object(objects), X_OG)
+    assert not torch.allclose(before, after)
+    assert random_inputs(tiny_config(name), 2).colours.shape[-1] == 0
 
 
 def test_a_stability_prior_model_reads_the_sampler_score():

@@ -57,10 +57,11 @@ class HeightScorer:
     def __init__(self, offset: float = 0.0) -> None:
         self.calls, self.offset = 0, offset
 
-    def score(self, points_O, rgb, X_OG, class_name, task, instruction, sampler_scores=None):
+    def score(self, points_O, rgb, X_OG, class_name, task, instruction, sampler_scores=None, colours=None):
         self.calls += 1
         side = TogConfig().crop_pixels
         assert rgb.shape == (side, side, 3) and points_O.shape[1] == 3
+        assert colours.shape == points_O.shape and colours.dtype == np.uint8  # each point's pixel colour
         assert abs(points_O.mean(axis=0)).max() < 1e-9  # O is at the segment's centroid
         return 1 / (1 + np.exp(-50 * X_OG[:, 2, 3])) - self.offset
 

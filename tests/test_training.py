@@ -2,6 +2,7 @@
 identically, leaking splits and corrupt shards/checkpoints are refused with errors naming them."""
 
 import json
+import shutil
 from dataclasses import replace
 
 import numpy as np
@@ -29,7 +30,7 @@ from fg_drake.learning.evaluate import (
     run_dir,
 )
 from fg_drake.learning.metrics import pair_metrics
-from fg_drake.learning.samples import AugmentConfig, ShardStore, evaluation_specs
+from fg_drake.learning.samples import AugmentConfig, ShardStore, augment, evaluation_specs
 from fg_drake.learning.splits import Split, check_split, items, load_split, make_splits
 from fg_drake.learning.text_features import TextFeatures
 from fg_drake.learning.train import (
@@ -309,6 +310,65 @@ def test_point_parts_round_trip_follow_the_task_columns_and_bad_or_partial_ones_
     (old / record.shard).write_bytes((tmp_path / "half.npz").read_bytes())
     with pytest.raises(FgDrakeError, match=f"{old / record.shard}.*lacks.*grasp_parts"):
         read_shard(old, record)
+
+
+def test_point_colours_round_trip_train_and_score_and_a_shard_without_them_is_named(dataset, features, tmp_path):
+    from fg_drake.learning.scoring import TaskGraspScorer
+
+    index = read_index(dataset)
+    shard = read_shard(dataset, index.instances[0])
+    assert shard.fused_colours.shape == (len(shard.fused_cloud), 3)
+    assert (shard.partial_cloud_colours(1)[:, 0] == np.where(shard.partial_cloud(1)[:, 0] > 0, 40, 200)).all()
+    config = tiny_config("fast", point_colour=True)
+    run = Trainer("foundationgrasp", "foundationgrasp+rgb", "instance", 0, dataset, tmp_path / "rgb", config,
+                  replace(TRAIN, epochs=1), features, FixedKnowledge(), instruction)
+    item = run.train_set[0]
+    assert item["colours"].shape == (config.num_points, 3) and 0 <= item["colours"].min() <= item["colours"].max() <= 1
+    unaugmented = run.val_set[0]  # each point keeps its own colour through the resampling
+    assert ((unaugmented["colours"][:, 2] > 0.7) == (unaugmented["points"][:, 0] > 0)).all()
+    scorer = TaskGraspScorer(run.run(progress=False).best, features, FixedKnowledge())
+    args = (shard.fused_cloud, shard.rgb[0], shard.X_OG, shard.class_name, "pour", "pour with the mug")
+    scores = scorer.score(*args, colours=shard.fused_colours)
+    assert not np.allclose(scores, scorer.score(*args, colours=255 - shard.fused_colours))
+    with pytest.raises(FgDrakeError, match="object cloud given to the scorer has no point colours"):
+        scorer.score(*args)
+    old = tmp_path / "old"
+    shutil.copytree(dataset, old)
+    for record in index.instances:
+        write_shard(old, replace(read_shard(dataset, record), fused_colours=None, partial_colours=None))
+    assert read_shard(old, index.instances[0]).fused_colours is None  # shards built before them still read
+    with pytest.raises(FgDrakeError, match="fused_colours and partial_colours"):
+        write_shard(tmp_path / "bad", replace(shard, partial_colours=None))
+    with pytest.raises(FgDrakeError, match=f"{old / 'shards'}.*no point colours"):
+        Trainer("foundationgrasp", "foundationgrasp+rgb", "instance", 0, old, tmp_path / "old_rgb", config,
+                replace(TRAIN, epochs=1), features, FixedKnowledge(), instruction)
+
+
+def test_colour_shuffle_changes_which_colours_not_where_they_change_nor_the_geometry():
+    rng = np.random.default_rng(0)
+    xyz = rng.normal(0, 0.05, (200, 3))
+    colours = np.where(xyz[:, :1] > 0, [[0.8, 0.3, 0.1]], [[0.1, 0.2, 0.6]])
+    points, X_OG = np.concatenate([xyz, colours], axis=1).astype(np.float32), np.tile(np.eye(4), (3, 1, 1))
+    plain, X_plain = augment(points, X_OG, AugmentConfig(max_dropout=0.0), np.random.default_rng(1))
+    seen = set()
+    for seed in range(1, 9):
+        shuffled, X_shuffled = augment(points, X_OG, AugmentConfig(max_dropout=0.0, colour_shuffle=True),
+                                       np.random.default_rng(seed))
+        if seed == 1:  # the geometry is drawn first and does not change
+            np.testing.assert_array_equal(shuffled[:, :3], plain[:, :3])
+            np.testing.assert_array_equal(X_shuffled, X_plain)
+        halves = [np.unique(shuffled[side, 3:].round(5), axis=0) for side in (xyz[:, 0] > 0, xyz[:, 0] <= 0)]
+        assert len(halves[0]) == len(halves[1]) == 1 and not np.allclose(halves[0], halves[1])
+        seen.add(int(np.argmax(halves[0][0])))  # the channel the warm half is brightest in
+    assert len(seen) > 1 and (plain[:, 3:] == points[:, 3:]).all()
+
+
+def test_colour_shuffle_without_point_colours_is_refused(dataset, tmp_path, capsys):
+    from fg_drake.cli import main
+
+    code = main(["train", "--setting", "class", "--fold", "0", "--colour-shuffle", "--dataset", str(dataset),
+                 "--out", str(tmp_path)])
+    assert code == 2 and "--colour-shuffle" in capsys.readouterr().err and not any(tmp_path.iterdir())
 
 
 def test_corrupt_or_missing_checkpoint_is_named(dataset, features, tmp_path):

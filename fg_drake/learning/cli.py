@@ -8,6 +8,7 @@ import argparse
 from dataclasses import replace
 from pathlib import Path
 
+from fg_drake.errors import FgDrakeError
 from fg_drake.learning.baselines import LEARNED
 from fg_drake.learning.dataset_format import LABEL_KINDS
 from fg_drake.learning.evaluator import ABLATIONS, PRESETS, preset
@@ -94,6 +95,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                             "the run label gets it)")
     train.add_argument("--stability-prior", action="store_true",
                        help="the head also reads the sampler's stability score (the run label gets it)")
+    train.add_argument("--point-colour", action="store_true",
+                       help="PointNet++ and the grasp patch read each point's RGB, as TaskGrasp's XYZRGB clouds give "
+                            "it (needs a dataset built with point colours; the run label gets it)")
+    train.add_argument("--colour-shuffle", action="store_true",
+                       help="with --point-colour: each item's colour channels in a random order and its brightness "
+                            "scaled, so that only where colours change is learnt (the run label gets it)")
     train.add_argument("--batch-size", type=int, default=None)
     train.add_argument("--lr", type=float, default=None, help="Adam learning rate (default 1e-4, the paper's)")
     train.add_argument("--item", choices=("grasp", "pair"), default="grasp",
@@ -169,6 +176,13 @@ def _train(args: argparse.Namespace) -> int:
     if args.stability_prior:
         overrides["stability_prior"] = True
         variants.append("stability")
+    if args.point_colour:
+        overrides["point_colour"] = True
+        variants.append("rgb")
+    if args.colour_shuffle:
+        if not args.point_colour:
+            raise FgDrakeError("--colour-shuffle shuffles the point colours: it needs --point-colour")
+        variants.append("shuffle")
     if args.rank_weight:
         variants.append(f"rank{args.rank_weight:g}")
     if args.labels != "positive":
@@ -185,6 +199,8 @@ def _train(args: argparse.Namespace) -> int:
         train_config = replace(train_config, batch_size=args.batch_size)
     if args.lr is not None:
         train_config = replace(train_config, lr=args.lr)
+    if args.colour_shuffle:
+        train_config = replace(train_config, augment=replace(train_config.augment, colour_shuffle=True))
     label = "+".join([args.method, *([] if args.config == "fast" else [args.config]), *variants])
     features, knowledge, instruction, images = _encoder_setup(args, args.out / ".text_cache")
     trainer = Trainer(args.method, label, args.setting, args.fold, args.dataset,

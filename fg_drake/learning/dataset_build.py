@@ -20,7 +20,8 @@ and O is that pose's table frame.
 4. RGB views are stored as square crops around the object's silhouette, resized to ``crop`` pixels.
 5. Every stored cloud point keeps the part it was rendered on (the label image at its pixel; a fused point, a
    voxel average, takes its nearest view point's), with the parts each task's rule holds: the per-point form of
-   the labels (dataset_format.PointParts).
+   the labels (dataset_format.PointParts). It keeps its rendered colour the same way (the colour image at its
+   pixel; a fused point its nearest view point's): TaskGrasp's clouds are XYZRGB.
 
 Instances are independent, so the build runs as Ray tasks (or serially with ``workers=0``). Shards are
 written atomically and the build configuration is kept in ``build.json``: a rerun skips every instance whose
@@ -240,6 +241,13 @@ def _point_parts(obj: AnnotatedObject, table: AnnotationTable, tasks: tuple[str,
     )
 
 
+def _nearest_view_values(partial: list[np.ndarray], values: list[np.ndarray], fused: np.ndarray) -> np.ndarray:
+    """Each fused point's value (colour) taken from its nearest view point."""
+    from scipy.spatial import cKDTree
+
+    return np.concatenate(values)[cKDTree(np.concatenate(partial).reshape(-1, 3)).query(fused)[1]]
+
+
 def build_instance(job: Job, config: BuildConfig, tasks: tuple[str, ...] = TASKS) -> InstanceShard:
     """Everything stored for one instance (see the module docstring); deterministic in (job, config)."""
     from fg_drake.grasping.ground_truth import TablePlane, labeler_for
@@ -251,13 +259,14 @@ def build_instance(job: Job, config: BuildConfig, tasks: tuple[str, ...] = TASKS
 
     obj = _posed(generate(job.class_name, job.instance), config, job)
     noise, draws = _rng(config, job, 0), _rng(config, job, 1)
-    partial, point_parts, normals, crops, crop_K, poses = [], [], [], [], [], []
+    partial, point_parts, colours, normals, crops, crop_K, poses = [], [], [], [], [], [], []
     for view in render_views(obj, config.views, config.width, config.height):
         K = view.K
         intrinsics = Intrinsics(K[0, 0], K[1, 1], K[0, 2], K[1, 2], config.width, config.height)
         cloud = depth_to_cloud(add_depth_noise(view.depth, K[0, 0], noise), intrinsics, view.X_OC)
         partial.append(cloud.points)
         point_parts.append(cloud.lookup(view.part_ids).astype(np.int8))  # view.part_names is list(obj.parts)
+        colours.append(cloud.lookup(view.rgb)[:, :3].astype(np.uint8).reshape(-1, 3))
         normals.append(estimate_normals(cloud.points, view.X_OC[:3, 3]) if len(cloud) else np.zeros((0, 3)))
         crop, K_crop = _square_crop(view.rgb, view.part_ids >= 0, K, config.crop)
         crops.append(crop)
@@ -309,6 +318,8 @@ def build_instance(job: Job, config: BuildConfig, tasks: tuple[str, ...] = TASKS
         part_labels=part_labels,
         compatible=compatible,
         point_parts=_point_parts(obj, table, tuple(tasks), partial, point_parts, kept, fused[fused_kept]),
+        fused_colours=_nearest_view_values(partial, colours, fused[fused_kept]),
+        partial_colours=np.concatenate([c[k] for c, k in zip(colours, kept)]).reshape(-1, 3),
     )
 
 

@@ -71,6 +71,7 @@ class PointParts:
 
 
 POINT_PART_ARRAYS = ("part_names", "fused_parts", "partial_parts", "grasp_parts")  # in shards since 2026-12-23
+POINT_COLOUR_ARRAYS = ("fused_colours", "partial_colours")  # in shards since 2026-12-24
 
 
 @dataclass
@@ -86,7 +87,9 @@ class InstanceShard:
     (incompatible pairs have only negative grasps). part_labels: [G, T] int8, 1 where the grasp's pads touch only
     the task's parts however stable the close (what a TOG trial's perception stage asks); None in shards built
     before 2026-12-22. point_parts: the part of every cloud point (:class:`PointParts`); None in shards built
-    before 2026-12-23 and for classes the annotation table does not cover.
+    before 2026-12-23 and for classes the annotation table does not cover. fused_colours: [N, 3] and
+    partial_colours: [P, 3] uint8, the rendered colour of every cloud point (TaskGrasp's clouds are XYZRGB);
+    None in shards built before 2026-12-24.
     """
 
     class_name: str
@@ -105,10 +108,18 @@ class InstanceShard:
     compatible: np.ndarray
     part_labels: np.ndarray | None = None
     point_parts: PointParts | None = None
+    fused_colours: np.ndarray | None = None
+    partial_colours: np.ndarray | None = None
 
     def partial_cloud(self, view: int) -> np.ndarray:
         """The single-view cloud of one camera view."""
         return self.partial_points[self.partial_offsets[view] : self.partial_offsets[view + 1]]
+
+    def partial_cloud_colours(self, view: int) -> np.ndarray | None:
+        """The colours of :meth:`partial_cloud`'s points (None when the shard has none)."""
+        if self.partial_colours is None:
+            return None
+        return self.partial_colours[self.partial_offsets[view] : self.partial_offsets[view + 1]]
 
     @property
     def num_views(self) -> int:
@@ -171,6 +182,8 @@ def validate_shard(shard: InstanceShard, where: str) -> None:
         (shard.point_parts is None or _point_parts_ok(shard),
          ("part_names, fused_parts, partial_parts and grasp_parts must give an int8 part index (-1 or below "
          "len(part_names)) per fused and partial point and a bool [parts, tasks] grasp_parts")),
+        (_point_colours_ok(shard),
+         "fused_colours and partial_colours must both be uint8 [points, 3], one row per fused and partial point"),
         (
             len(shard.partial_offsets) >= 1
             and shard.partial_offsets[0] == 0
@@ -202,6 +215,15 @@ def _point_parts_ok(shard: InstanceShard) -> bool:
             and parts.grasp.shape == (len(parts.names), len(shard.tasks)))
 
 
+def _point_colours_ok(shard: InstanceShard) -> bool:
+    colours = (shard.fused_colours, shard.partial_colours)
+    if all(c is None for c in colours):
+        return True
+    return all(isinstance(c, np.ndarray) and c.dtype == np.uint8 and c.ndim == 2 and c.shape[1] == 3
+               for c in colours) and (len(shard.fused_colours), len(shard.partial_colours)) == (
+        len(shard.fused_cloud), len(shard.partial_points))
+
+
 def shard_path(root: Path, record: InstanceRecord) -> Path:
     return Path(root) / record.shard
 
@@ -220,6 +242,8 @@ def write_shard(root: Path, shard: InstanceShard) -> InstanceRecord:
         parts = shard.point_parts
         arrays.update(part_names=np.array(parts.names, dtype=np.str_), fused_parts=parts.fused,
                       partial_parts=parts.partial, grasp_parts=parts.grasp)
+    if shard.fused_colours is not None:
+        arrays.update(fused_colours=shard.fused_colours, partial_colours=shard.partial_colours)
     np.savez_compressed(
         tmp,
         class_name=np.array(shard.class_name),
@@ -251,6 +275,7 @@ def read_shard(root: Path, record: InstanceRecord, tasks: tuple[str, ...] | None
                 **{name: data[name] for name in _ARRAY_SPECS},
                 part_labels=data.get("part_labels"),
                 point_parts=_read_point_parts(data, path),
+                **_read_point_colours(data, path),
             )
     except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as error:
         raise FgDrakeError(f"shard {path} is corrupt: {error}") from error
@@ -273,6 +298,13 @@ def _read_point_parts(data: np.lib.npyio.NpzFile, path: Path) -> PointParts | No
         raise FgDrakeError(f"shard {path} has {present} but lacks {sorted(set(POINT_PART_ARRAYS) - set(present))}")
     return PointParts(tuple(str(n) for n in data["part_names"]), data["fused_parts"], data["partial_parts"],
                       data["grasp_parts"])
+
+
+def _read_point_colours(data: np.lib.npyio.NpzFile, path: Path) -> dict[str, np.ndarray]:
+    present = [key for key in POINT_COLOUR_ARRAYS if key in data]
+    if present and len(present) < len(POINT_COLOUR_ARRAYS):
+        raise FgDrakeError(f"shard {path} has {present} but lacks {sorted(set(POINT_COLOUR_ARRAYS) - set(present))}")
+    return {key: data[key] for key in present}
 
 
 def write_index(root: Path, tasks: tuple[str, ...] | list[str], records: list[InstanceRecord]) -> Path:

@@ -107,7 +107,7 @@ def score_with_checkpoint(path: Path, store: ShardStore, specs: list[ItemSpec], 
     texts = dataset_texts(store, knowledge, instruction, features, model.config,
                           train_config["paragraphs_per_name"], train_config["instructions_per_pair"],
                           train_config["seed"])
-    samples = GraspSamples(store, texts, model.config.num_points, specs, None, seed)
+    samples = GraspSamples(store, texts, model.config.num_points, specs, None, seed, colours=model.config.point_colour)
     known = KnownConcepts.from_dict(meta["known"])
     return score_pairs(model, samples, Collator(features, known, model.config, images))
 

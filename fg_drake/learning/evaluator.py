@@ -14,6 +14,10 @@ Two geometry paths implement that interface:
   in G: the SA2 tokens summarise 20-80 % of the object's radius each, too coarse to tell a 2 cm handle
   from a 5 cm body, and that local shape decides both stability and, across classes, which part is held.
 
+``point_colour``: every object point also carries its RGB (TaskGrasp's clouds are XYZRGB, and GCNGrasp's
+PointNet++ reads them). Parts are often of different materials, so colour marks part boundaries that the shape
+alone does not, on classes never seen in training too. Off in both presets (the paper's input is xyz).
+
 ``stability_prior``: SimTaskGrasp's labels need a stable grasp *and* the right part (TaskGrasp's humans
 labelled grasps that were mostly stable already), so the head may read the task-agnostic sampler's score of
 each candidate, which every method has at robot time, and learn the part on top of it.
@@ -82,6 +86,7 @@ class EvaluatorConfig:
     grasp_patch: int = 0  # object points nearest the pads encoded per grasp in G (cached_object only; 0 = off)
     grasp_patch_mlp: tuple[int, ...] = (32, 64, 128)
     stability_prior: bool = False  # the head also reads the sampler's stability score of each grasp
+    point_colour: bool = False  # PointNet++ (and the grasp patch) read each object point's RGB (TaskGrasp's XYZRGB)
 
     @property
     def geo_dim(self) -> int:
@@ -196,13 +201,15 @@ class TokenBatch:
 class ObjectInputs:
     """Everything a method may use about one object-task context (no grasp), batched over B contexts.
 
-    points: [B, N, 3] object cloud in O (m). image: [B, 3, H, W] in [0, 1] for the CNN, or [B, T, D_img]
+    points: [B, N, 3] object cloud in O (m). colours: [B, N, 3] their RGB in [0, 1] for a ``point_colour``
+    model, else [B, N, 0]. image: [B, 3, H, W] in [0, 1] for the CNN, or [B, T, D_img]
     precomputed image tokens. Texts: the instruction, semantic and geometric descriptions of the class and
     the task. class_ids / task_ids index the training vocabulary (0 = unknown); class_words / task_words are
     text-encoder embeddings of the names (for the word-embedding and graph baselines).
     """
 
     points: torch.Tensor
+    colours: torch.Tensor
     image: torch.Tensor
     instruction: TokenBatch
     object_semantic: TokenBatch
@@ -440,10 +447,10 @@ class InCloudGeometry(_Geometry):
     clouds_per_pass = 16
 
     def __init__(self, config: EvaluatorConfig) -> None:
-        super().__init__(config, point_channels=1, pool_extra=0)
+        super().__init__(config, point_channels=1 + 3 * config.point_colour, pool_extra=0)
 
     def encode(self, obj: ObjectInputs) -> dict[str, Any]:
-        return {"points": obj.points, "contexts": self.contexts(obj)}
+        return {"points": obj.points, "colours": obj.colours, "contexts": self.contexts(obj)}
 
     def score(self, state: dict[str, Any], X_OG: torch.Tensor) -> torch.Tensor:
         points: torch.Tensor = state["points"]
@@ -452,6 +459,9 @@ class InCloudGeometry(_Geometry):
         cloud = torch.cat([points.unsqueeze(1).expand(-1, grasps, -1, -1), gripper], dim=2).flatten(0, 1)
         flags = torch.zeros(*cloud.shape[:2], 1, dtype=cloud.dtype, device=cloud.device)
         flags[:, points.shape[1]:] = 1.0
+        colours: torch.Tensor = state["colours"]  # the gripper's points are black
+        colours = torch.cat([colours, colours.new_zeros(batch, gripper.shape[2], colours.shape[-1])], dim=1)
+        flags = torch.cat([flags, colours.repeat_interleave(grasps, dim=0)], dim=-1)
         xyz, _, _ = normalise(cloud)
         contexts = state["contexts"]
         if contexts is not None:
@@ -470,19 +480,22 @@ class InCloudGeometry(_Geometry):
 
 
 class GraspPatch(nn.Module):
-    """The ``k`` object points nearest the pads' centre (G's origin), in G scaled by GRIPPER_SCALE, through a
-    shared MLP and a max-pool: the local shape the fingers close on, [B, N, 3] x [B, G, 4, 4] -> [B, G, C]."""
+    """The ``k`` object points nearest the pads' centre (G's origin), in G scaled by GRIPPER_SCALE, with their
+    colours when the model reads them, through a shared MLP and a max-pool: the local shape (and material) the
+    fingers close on, [B, N, 3] x [B, N, C] x [B, G, 4, 4] -> [B, G, D]."""
 
-    def __init__(self, k: int, channels: tuple[int, ...]) -> None:
+    def __init__(self, k: int, channels: tuple[int, ...], colour_channels: int = 0) -> None:
         super().__init__()
         self.k = k
-        self.mlp = SharedMLP([3, *channels])
+        self.mlp = SharedMLP([3 + colour_channels, *channels])
         self.out_dim = channels[-1]
 
-    def forward(self, points_O: torch.Tensor, X_OG: torch.Tensor) -> torch.Tensor:
+    def forward(self, points_O: torch.Tensor, colours: torch.Tensor, X_OG: torch.Tensor) -> torch.Tensor:
         p_GP = (points_O.unsqueeze(1) - X_OG[..., None, :3, 3]) @ X_OG[..., :3, :3] / GRIPPER_SCALE
         nearest = p_GP.norm(dim=-1).topk(min(self.k, points_O.shape[1]), dim=-1, largest=False).indices
-        patch = torch.gather(p_GP, 2, nearest.unsqueeze(-1).expand(-1, -1, -1, 3))  # [B, G, k, 3]
+        grasps = X_OG.shape[1]
+        values = torch.cat([p_GP, colours.unsqueeze(1).expand(-1, grasps, -1, -1)], dim=-1)
+        patch = torch.gather(values, 2, nearest.unsqueeze(-1).expand(-1, -1, -1, values.shape[-1]))  # [B, G, k, 3+C]
         return self.mlp(patch).max(dim=2).values
 
 
@@ -492,15 +505,18 @@ class CachedObjectGeometry(_Geometry):
     (``grasp_patch``) encodes the object points nearest its pads."""
 
     def __init__(self, config: EvaluatorConfig) -> None:
-        super().__init__(config, point_channels=0, pool_extra=3)
-        self.patch = GraspPatch(config.grasp_patch, config.grasp_patch_mlp) if config.grasp_patch else None
+        colour_channels = 3 * config.point_colour
+        super().__init__(config, point_channels=colour_channels, pool_extra=3)
+        self.patch = (GraspPatch(config.grasp_patch, config.grasp_patch_mlp, colour_channels) if config.grasp_patch
+                      else None)
         if self.patch is not None:
             self.out_dim += self.patch.out_dim
 
     def encode(self, obj: ObjectInputs) -> dict[str, Any]:
         xyz, centre, scale = normalise(obj.points)
-        centres, tokens = self.tokens(xyz, None, self.contexts(obj))
-        return {"centres_O": centres * scale + centre, "centres": centres, "tokens": tokens, "points": obj.points}
+        centres, tokens = self.tokens(xyz, obj.colours if self.config.point_colour else None, self.contexts(obj))
+        return {"centres_O": centres * scale + centre, "centres": centres, "tokens": tokens, "points": obj.points,
+                "colours": obj.colours}
 
     def score(self, state: dict[str, Any], X_OG: torch.Tensor) -> torch.Tensor:
         batch, grasps = X_OG.shape[:2]
@@ -514,7 +530,7 @@ class CachedObjectGeometry(_Geometry):
         pooled = self.head(self.pool(p_GT.flatten(0, 1), features.flatten(0, 1))).view(batch, grasps, -1)
         if self.patch is None:
             return pooled
-        return torch.cat([pooled, self.patch(state["points"], X_OG)], dim=-1)
+        return torch.cat([pooled, self.patch(state["points"], state["colours"], X_OG)], dim=-1)
 
 
 @dataclass

@@ -50,7 +50,9 @@ class AugmentConfig:
 
     Translation and jitter are fractions of the object's max radius (the public code applies them to the
     normalised cloud). ``partial_prob``: chance of training on the single-view cloud of the drawn view
-    instead of the fused cloud, closer to what the robot's camera gives.
+    instead of the fused cloud, closer to what the robot's camera gives. ``colour_shuffle`` (for a model that
+    reads point colours): what is left of the colours is where they change, not which colour a part is, so
+    that a model cannot learn a class's palette in place of its parts.
     """
 
     scale: tuple[float, float] = (0.8, 1.25)
@@ -59,6 +61,7 @@ class AugmentConfig:
     jitter: float = 0.01
     max_dropout: float = 0.875
     partial_prob: float = 0.3
+    colour_shuffle: bool = False  # point colours: channels in a random order, brightness x U(0.7, 1.3) per item
 
 
 @dataclass
@@ -108,20 +111,36 @@ def resample(points: np.ndarray, n: int, rng: np.random.Generator) -> np.ndarray
 
 def augment(points: np.ndarray, X_OG: np.ndarray, config: AugmentConfig, rng: np.random.Generator
             ) -> tuple[np.ndarray, np.ndarray]:
-    """One random similarity transform of cloud and grasps together, then jitter and dropout of points."""
-    centre = points.mean(axis=0)
-    radius = float(np.linalg.norm(points - centre, axis=1).max()) or 1.0
+    """One random similarity transform of cloud and grasps together, then jitter and dropout of points.
+
+    ``points`` [N, 3 + C]: columns past xyz (colours) are not transformed, and follow their point's dropout.
+    """
+    xyz = points[:, :3]
+    centre = xyz.mean(axis=0)
+    radius = float(np.linalg.norm(xyz - centre, axis=1).max()) or 1.0
     R = Rotation.random(random_state=rng).as_matrix() if config.rotate else np.eye(3)
     s = rng.uniform(*config.scale)
     t = rng.uniform(-config.translate, config.translate, 3) * radius
-    points = s * (points - centre) @ R.T + centre + t
+    xyz = s * (xyz - centre) @ R.T + centre + t
     X = X_OG.copy()
     X[..., :3, :3] = R @ X_OG[..., :3, :3]
     X[..., :3, 3] = s * (X_OG[..., :3, 3] - centre) @ R.T + centre + t
-    points = points + rng.normal(0.0, config.jitter * radius * s, points.shape)
+    xyz = xyz + rng.normal(0.0, config.jitter * radius * s, xyz.shape)
+    points = np.concatenate([xyz, points[:, 3:]], axis=1)
     dropped = rng.random(len(points)) < rng.uniform(0.0, config.max_dropout)
     points[dropped] = points[0]  # PointNet++-style dropout keeps the count fixed
+    if config.colour_shuffle and points.shape[1] > 3:
+        points[:, 3:6] = np.clip(points[:, 3:6][:, rng.permutation(3)] * rng.uniform(0.7, 1.3), 0.0, 1.0)
     return points.astype(np.float32), X
+
+
+def with_colours(points: np.ndarray, colours: np.ndarray | None, where: str) -> np.ndarray:
+    """[N, 6]: xyz and the points' colours scaled to [0, 1], for an evaluator that reads them
+    (``point_colour``); ``where`` names the cloud's source when it has no colours."""
+    if colours is None:
+        raise FgDrakeError(f"{where} has no point colours, and the evaluator reads them (point_colour): "
+                           "rebuild the dataset with this version (`fg-drake dataset build`)")
+    return np.concatenate([points, np.asarray(colours, dtype=np.float32) / 255.0], axis=1)
 
 
 class ShardStore:
@@ -165,11 +184,17 @@ class GraspSamples(Dataset):
     """Items of one split part, built on demand with seeded draws (see the module docstring)."""
 
     def __init__(self, store: ShardStore, texts: KnowledgeTexts | None, num_points: int, specs: list[ItemSpec],
-                 augmentation: AugmentConfig | None, seed: int) -> None:
-        """``texts`` None: items carry no text draws (TAG, which reads none)."""
+                 augmentation: AugmentConfig | None, seed: int, colours: bool = False) -> None:
+        """``texts`` None: items carry no text draws (TAG, which reads none). ``colours``: items carry their
+        points' colours (an evaluator with ``point_colour``); every shard must have them."""
         self.store, self.texts, self.num_points = store, texts, num_points
-        self.specs, self.augmentation, self.seed = specs, augmentation, seed
+        self.specs, self.augmentation, self.seed, self.colours = specs, augmentation, seed, colours
         self.epoch = 0
+        if colours:
+            for instance in sorted({spec.instance for spec in specs}):
+                if store[instance].fused_colours is None:
+                    where = f"shard {shard_path(store.index.root, store.index.instances[instance])}"
+                    with_colours(store[instance].fused_cloud, None, where)
 
     def set_epoch(self, epoch: int) -> None:
         self.epoch = epoch
@@ -186,10 +211,12 @@ class GraspSamples(Dataset):
         shard = self.store[spec.instance]
         task = shard.tasks[spec.task]
         view = int(rng.integers(len(shard.rgb)))
-        cloud = shard.fused_cloud
+        cloud, colours = shard.fused_cloud, shard.fused_colours
         use_partial = self.augmentation is not None and rng.random() < self.augmentation.partial_prob
         if use_partial and view < shard.num_views and len(shard.partial_cloud(view)) > 0:
-            cloud = shard.partial_cloud(view)
+            cloud, colours = shard.partial_cloud(view), shard.partial_cloud_colours(view)
+        if self.colours:
+            cloud = with_colours(cloud, colours, f"shard of {shard.instance_id}")
         points = resample(cloud.astype(np.float32), self.num_points, rng)
         grasps = np.arange(len(shard.X_OG)) if spec.grasp is None else np.array([spec.grasp])
         grasps = grasps[shard.labels[grasps, spec.task] != UNLABELLED]
@@ -198,7 +225,8 @@ class GraspSamples(Dataset):
             points, X_OG = augment(points, X_OG, self.augmentation, rng)
 
         item = {
-            "points": points,
+            "points": points[:, :3],
+            "colours": points[:, 3:],
             "image": np.ascontiguousarray(shard.rgb[view].transpose(2, 0, 1)),
             "X_OG": X_OG.astype(np.float32),
             "labels": shard.labels[grasps, spec.task].astype(np.float32),
@@ -236,6 +264,15 @@ class Collator:
                                "the collator needs their ImageFeatures")
         self.features, self.known, self.lengths = features, known, config.text_lengths
         self.images, self.image_grid = (images if config.image_source == "precomputed" else None), config.image_grid
+        self.point_colour = config.point_colour
+
+    def colours(self, items: list[dict[str, Any]]) -> torch.Tensor:
+        """The points' colours [B, N, 3] in [0, 1] for a ``point_colour`` model, else [B, N, 0]."""
+        if not self.point_colour:
+            return torch.zeros(len(items), len(items[0]["points"]), 0)
+        if any(item["colours"].shape[-1] != 3 for item in items):
+            raise FgDrakeError("the evaluator reads point colours (point_colour) and an item has none")
+        return torch.from_numpy(np.stack([item["colours"] for item in items]).astype(np.float32))
 
     def image(self, items: list[dict[str, Any]]) -> torch.Tensor:
         """The crops [B, 3, H, W] in [0, 1], or their precomputed tokens [B, T, D]."""
@@ -250,6 +287,7 @@ class Collator:
         tasks = [item["task"] for item in items]
         return ObjectInputs(
             points=torch.from_numpy(np.stack([item["points"] for item in items])),
+            colours=self.colours(items),
             image=self.image(items),
             instruction=f.batch([i["instruction"] for i in items], lengths["instruction"]),
             object_semantic=f.batch([i["object_semantic"] for i in items], lengths["object"]),

@@ -16,7 +16,7 @@ from fg_drake.errors import FgDrakeError
 from fg_drake.learning.baselines import KnownConcepts
 from fg_drake.learning.evaluate import model_from_checkpoint
 from fg_drake.learning.image_features import ImageFeatures, check_image_encoder
-from fg_drake.learning.samples import NAME_LENGTH, Collator, KnowledgeSource, resample
+from fg_drake.learning.samples import NAME_LENGTH, Collator, KnowledgeSource, resample, with_colours
 from fg_drake.learning.text_features import TextFeatures
 
 
@@ -52,16 +52,22 @@ class TaskGraspScorer:
 
     @torch.inference_mode()
     def score(self, points_O: np.ndarray, rgb: np.ndarray, X_OG: np.ndarray, class_name: str, task: str,
-              instruction: str, sampler_scores: np.ndarray | None = None) -> np.ndarray:
+              instruction: str, sampler_scores: np.ndarray | None = None,
+              colours: np.ndarray | None = None) -> np.ndarray:
         """Scores [G] of grasps X_OG [G, 4, 4] on the cloud points_O [N, 3] (m) with the crop rgb [H, W, 3];
-        ``sampler_scores`` [G], the candidates' stability scores, are needed by a ``stability_prior`` model."""
+        ``sampler_scores`` [G], the candidates' stability scores, are needed by a ``stability_prior`` model,
+        and ``colours`` [N, 3] uint8, the points' colours, by a ``point_colour`` one."""
         points_O = np.asarray(points_O, dtype=np.float32)
         if points_O.ndim != 2 or points_O.shape[1] != 3 or len(points_O) == 0:
             raise FgDrakeError(f"object cloud must be a non-empty [N, 3] array, got shape {points_O.shape}")
         if len(X_OG) == 0:
             return np.zeros(0)
+        if self.model.config.point_colour:
+            points_O = with_colours(points_O, colours, "the object cloud given to the scorer")
+        points = resample(points_O, self.model.config.num_points, np.random.default_rng(self.seed))
         item = {
-            "points": resample(points_O, self.model.config.num_points, np.random.default_rng(self.seed)),
+            "points": points[:, :3],
+            "colours": points[:, 3:],
             "image": np.ascontiguousarray(np.asarray(rgb, dtype=np.uint8).transpose(2, 0, 1)),
             "class_name": class_name,
             "task": task,

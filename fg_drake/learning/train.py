@@ -172,11 +172,12 @@ class Trainer:
                               train_config.seed)
         specs = (pair_training_specs if train_config.item == "pair" else training_specs)(self.store, train_pairs)
         self.train_set = GraspSamples(self.store, texts, config.num_points, specs, train_config.augment,
-                                      train_config.seed)
+                                      train_config.seed, colours=config.point_colour)
         if len(self.train_set) < 2:
             raise FgDrakeError(f"{setting} fold {fold}: fewer than two labelled training items in {dataset}")
         val_specs = evaluation_specs(self.store, items(split, index, "val"))[: train_config.max_val_pairs]
-        self.val_set = GraspSamples(self.store, texts, config.num_points, val_specs, None, train_config.seed)
+        self.val_set = GraspSamples(self.store, texts, config.num_points, val_specs, None, train_config.seed,
+                                    colours=config.point_colour)
         self.collator = Collator(features, self.known, config, images)
         self.train_collator = (PairCollator(features, self.known, config, images) if train_config.item == "pair"
                                else self.collator)
@@ -210,7 +211,9 @@ class Trainer:
         meta = payload["meta"]
         def same_run(train_config: dict[str, Any]) -> dict[str, Any]:
             # more epochs may be asked for; fields added since the checkpoint was written take their defaults
-            return {k: v for k, v in {**TrainConfig().to_dict(), **train_config}.items() if k != "epochs"}
+            defaults = TrainConfig().to_dict()
+            merged = {**defaults, **train_config, "augment": {**defaults["augment"], **train_config.get("augment", {})}}
+            return {k: v for k, v in merged.items() if k != "epochs"}
 
         for key, value, recorded in (
             ("method", self.method, meta.get("method")),

@@ -57,10 +57,12 @@ MIN_CLOUD_POINTS = 100
 
 class GraspScorer(Protocol):
     """fg_drake.learning.scoring.TaskGraspScorer: task scores in [0, 1] of grasps X_OG on a cloud in O (a
-    ``stability_prior`` model also reads the candidates' sampler scores)."""
+    ``stability_prior`` model also reads the candidates' sampler scores, a ``point_colour`` one the points'
+    colours)."""
 
     def score(self, points_O: np.ndarray, rgb: np.ndarray, X_OG: np.ndarray, class_name: str, task: str,
-              instruction: str, sampler_scores: np.ndarray | None = None) -> np.ndarray: ...
+              instruction: str, sampler_scores: np.ndarray | None = None,
+              colours: np.ndarray | None = None) -> np.ndarray: ...
 
 
 @dataclass
@@ -249,9 +251,10 @@ class FoundationGraspSystem(LeafSystem):
             p_WO = target.centroid  # O: the segment's centroid with the axes of W (the evaluator centres anyway)
             X_OG = stack_poses(candidates)
             X_OG[:, :3, 3] -= p_WO
+            colours = np.asarray(rgb)[target.pixels[:, 0], target.pixels[:, 1], :3]
             task_scores = np.asarray(self._scorer.score(
                 target.points - p_WO, square_crop(rgb, target, self._config.crop_pixels), X_OG, result.class_name,
-                result.task, instruction, stability), dtype=float)
+                result.task, instruction, stability, colours), dtype=float)
             scores = ranking_scores(self._config.ranking, task_scores, stability)
         order = np.argsort(-scores, kind="stable")
         result.candidates = [candidates[i] for i in order]
