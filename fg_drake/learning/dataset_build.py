@@ -223,15 +223,13 @@ def _point_parts(obj: AnnotatedObject, table: AnnotationTable, tasks: tuple[str,
                  parts: list[np.ndarray], kept: list[np.ndarray], fused: np.ndarray) -> PointParts | None:
     """The part of every stored point (view points: their pixel's; fused points: their nearest view point's)
     and the parts each task's rule holds; None for a class the table does not cover."""
-    from scipy.spatial import cKDTree
-
     if obj.class_name not in table.rules:
         return None
     names = list(obj.parts)
     rules = [table.task_rule(obj.class_name, task) for task in tasks]
     seen, on_part = np.concatenate(partial).reshape(-1, 3), np.concatenate(parts)
     labelled = on_part >= 0
-    fused_parts = (on_part[labelled][cKDTree(seen[labelled]).query(fused)[1]] if labelled.any()
+    fused_parts = (_nearest_view_values(seen[labelled], on_part[labelled], fused) if labelled.any()
                    else np.full(len(fused), -1))
     return PointParts(
         names=tuple(names),
@@ -241,11 +239,11 @@ def _point_parts(obj: AnnotatedObject, table: AnnotationTable, tasks: tuple[str,
     )
 
 
-def _nearest_view_values(partial: list[np.ndarray], values: list[np.ndarray], fused: np.ndarray) -> np.ndarray:
-    """Each fused point's value (colour) taken from its nearest view point."""
+def _nearest_view_values(seen: np.ndarray, values: np.ndarray, fused: np.ndarray) -> np.ndarray:
+    """Each fused point's value (part, colour) taken from its nearest view point ``seen`` [M, 3]."""
     from scipy.spatial import cKDTree
 
-    return np.concatenate(values)[cKDTree(np.concatenate(partial).reshape(-1, 3)).query(fused)[1]]
+    return values[cKDTree(seen).query(fused)[1]]
 
 
 def build_instance(job: Job, config: BuildConfig, tasks: tuple[str, ...] = TASKS) -> InstanceShard:
@@ -318,7 +316,8 @@ def build_instance(job: Job, config: BuildConfig, tasks: tuple[str, ...] = TASKS
         part_labels=part_labels,
         compatible=compatible,
         point_parts=_point_parts(obj, table, tuple(tasks), partial, point_parts, kept, fused[fused_kept]),
-        fused_colours=_nearest_view_values(partial, colours, fused[fused_kept]),
+        fused_colours=_nearest_view_values(np.concatenate(partial).reshape(-1, 3), np.concatenate(colours),
+                                           fused[fused_kept]),
         partial_colours=np.concatenate([c[k] for c, k in zip(colours, kept)]).reshape(-1, 3),
     )
 

@@ -290,21 +290,23 @@ def read_shard(root: Path, record: InstanceRecord, tasks: tuple[str, ...] | None
     return shard
 
 
+def _has_all_or_none(data: np.lib.npyio.NpzFile, keys: tuple[str, ...], path: Path) -> bool:
+    """Whether the shard holds the arrays ``keys`` (all of them); some but not all is an error naming them."""
+    present = [key for key in keys if key in data]
+    if present and len(present) < len(keys):
+        raise FgDrakeError(f"shard {path} has {present} but lacks {sorted(set(keys) - set(present))}")
+    return bool(present)
+
+
 def _read_point_parts(data: np.lib.npyio.NpzFile, path: Path) -> PointParts | None:
-    present = [key for key in POINT_PART_ARRAYS if key in data]
-    if not present:
+    if not _has_all_or_none(data, POINT_PART_ARRAYS, path):
         return None
-    if len(present) < len(POINT_PART_ARRAYS):
-        raise FgDrakeError(f"shard {path} has {present} but lacks {sorted(set(POINT_PART_ARRAYS) - set(present))}")
     return PointParts(tuple(str(n) for n in data["part_names"]), data["fused_parts"], data["partial_parts"],
                       data["grasp_parts"])
 
 
 def _read_point_colours(data: np.lib.npyio.NpzFile, path: Path) -> dict[str, np.ndarray]:
-    present = [key for key in POINT_COLOUR_ARRAYS if key in data]
-    if present and len(present) < len(POINT_COLOUR_ARRAYS):
-        raise FgDrakeError(f"shard {path} has {present} but lacks {sorted(set(POINT_COLOUR_ARRAYS) - set(present))}")
-    return {key: data[key] for key in present}
+    return {key: data[key] for key in POINT_COLOUR_ARRAYS} if _has_all_or_none(data, POINT_COLOUR_ARRAYS, path) else {}
 
 
 def write_index(root: Path, tasks: tuple[str, ...] | list[str], records: list[InstanceRecord]) -> Path:
