@@ -6,10 +6,12 @@ import torch
 import trimesh
 from tiny_clip import write_tiny_clip
 
+from fg_drake.errors import FgDrakeError
 from fg_drake.objects.catalog import generate
 from fg_drake.objects.stable_poses import stable_poses
 from fg_drake.perception.grounding import (
     ClipFeatures,
+    ShapeScore,
     ground_by_clip,
     ground_by_geometry,
     ground_by_labels,
@@ -48,6 +50,25 @@ def test_geometry_picks_the_named_class_among_distractors(target):
     result = ground_by_geometry(segments, target, table_z=0.0, max_distance=2.0)
     assert result.index == names.index(target) and result.method == "geometry"
     assert result.scores.shape == (4,) and result.scores[result.index] == result.scores.min()
+
+
+def test_contrast_finds_a_half_hidden_object_that_another_class_explains_less_well():
+    """Most of a hair spray lying down is hidden: what is left is about as far from a hair spray's prototypes as a
+    saltshaker is, but a saltshaker is far closer to its own class's. The distance alone takes the saltshaker."""
+    spray = seen_from_above("hair spray", 9, (0.5, 0.0))
+    seen = spray.points[:, 0] < np.quantile(spray.points[:, 0], 0.4)
+    segments = [Segment(0, spray.points[seen], spray.normals[seen], spray.pixels[seen]),
+                seen_from_above("saltshaker", 9, (0.7, 0.0))]
+    assert ground_by_geometry(segments, "hair spray", 0.0, 3.0, score="distance").index == 1
+    contrast = ground_by_geometry(segments, "hair spray", 0.0, 3.0)
+    assert contrast.index == 0
+    distance, rank = ShapeScore("hair spray", 0.0)(segments[1])
+    assert rank == pytest.approx(contrast.scores[1]) and rank < distance  # a saltshaker fits another class better
+
+
+def test_an_unknown_geometry_score_is_named():
+    with pytest.raises(FgDrakeError, match="geometry score 'iou' is not one of contrast, distance"):
+        ShapeScore("mug", 0.0, "iou")
 
 
 def test_geometry_reports_an_object_that_is_not_there():

@@ -46,6 +46,7 @@ KNOWN = KnownConcepts(("mug", "knife", "hammer"), ("pour", "cut", "pound"), (("m
     ({"distractors": [3, 1]}, "tog.distractors"),
     ({"grounding": "clip"}, "tog.clip_path"),
     ({"ranking": "stability"}, "tog.ranking: 'stability'"),
+    ({"geometry_score": "iou"}, "tog.geometry_score: 'iou'"),
     ({"end_after": "planning"}, "tog.end_after: 'planning'"),
     ({"method": "tag", "reject_fraction": 0.5}, "TAG is task-agnostic"),
     ({"colour_split": True, "segmentation": "oracle"}, "tog.colour_split: .* segmentation is 'oracle'"),

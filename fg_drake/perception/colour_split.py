@@ -9,9 +9,10 @@ lightness weighted by ``lightness_weight`` since shading changes it along one su
 by the piece they touch most.
 
 An object is often several pieces (a knife's blade and handle), so the proposals are the connected unions of up
-to ``max_union`` pieces. The best proposal replaces its cluster only when its shape distance to the named class
-(fg_drake.perception.grounding) beats every whole segment's by ``margin``: a single object that matches its class
-stays whole. The cluster's other pieces become segments of their own (obstacles for the planner).
+to ``max_union`` pieces. The best proposal replaces its cluster only when its grounding score for the named class
+(fg_drake.perception.grounding's ``ShapeScore``: the contrast, or the distance) beats every whole segment's by the
+margin: a single object that matches its class stays whole. The cluster's other pieces become segments of their
+own (obstacles for the planner).
 """
 
 from __future__ import annotations
@@ -25,10 +26,11 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
-from fg_drake.perception.grounding import class_prototypes, shape_distance, shape_features
+from fg_drake.perception.grounding import ShapeScore
 from fg_drake.perception.segmentation import Segment
 
 ABSORB_ROUNDS = 5  # small pieces may join other small ones first; a few rounds settle them
+MARGINS = {"contrast": 0.25, "distance": 1.0}  # ColourSplit.margin per grounding score (docs/results.md)
 
 
 @dataclass(frozen=True)
@@ -42,7 +44,7 @@ class ColourSplit:
     min_piece: int = 10  # grid points; smaller pieces join the piece they touch most
     max_union: int = 3  # pieces per proposal
     min_points: int = 50  # a smaller proposal is not an object
-    margin: float = 1.0  # shape distance a proposal must beat every whole segment by
+    margin: float | None = None  # score a proposal must beat every whole segment by; None: MARGINS[score]
 
 
 def _lab(rgb: np.ndarray, pixels: np.ndarray, lightness_weight: float) -> np.ndarray:
@@ -124,21 +126,22 @@ def _remainders(segment: Segment, taken: np.ndarray, piece: np.ndarray, touching
 
 
 def split_for_grounding(segments: list[Segment], rgb: np.ndarray, class_name: str, table_z: float,
-                        split: ColourSplit = ColourSplit()) -> list[Segment]:
+                        split: ColourSplit = ColourSplit(), score: str = "contrast") -> list[Segment]:
     """The segments with at most one cluster replaced by its best colour proposal for ``class_name`` and the
-    remainders of its other pieces (module doc); unchanged when no proposal beats every whole segment by
-    ``split.margin``. Largest first, as segmentation returns them."""
-    prototypes = class_prototypes(class_name)
+    remainders of its other pieces (module doc); unchanged when no proposal's ``score`` beats every whole
+    segment's by the margin. Largest first, as segmentation returns them."""
+    shape = ShapeScore(class_name, table_z, score)
+    margin = MARGINS[score] if split.margin is None else split.margin
 
-    def distance(segment: Segment) -> float:
-        return shape_distance(shape_features(segment.points, table_z), prototypes)
+    def rank(segment: Segment) -> float:
+        return shape(segment)[1]
 
-    best, choice = min((distance(s) for s in segments), default=np.inf) - split.margin, None
+    best, choice = min((rank(s) for s in segments), default=np.inf) - margin, None
     for k, segment in enumerate(segments):
         piece, touching = colour_pieces(segment, rgb, split)
         for union in connected_unions(int(piece.max()) + 1, touching, split.max_union):
             mask = np.isin(piece, list(union))
-            if mask.sum() >= split.min_points and (d := distance(_subset(segment, mask))) < best:
+            if mask.sum() >= split.min_points and (d := rank(_subset(segment, mask))) < best:
                 best, choice = d, (k, mask, piece, touching)
     if choice is None:
         return segments

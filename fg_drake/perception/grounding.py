@@ -7,10 +7,14 @@ Three methods, all offline:
   how much of the footprint's bounding rectangle the footprint fills). A segment gets the same four numbers
   from its points, and its distance to the class is the smallest distance to a prototype, in log size
   ratios (a size smaller than the prototype's costs less than a larger one: occlusion and a single view
-  only ever shrink what is seen). The closest segment wins; none closer than ``max_distance`` means the
-  object is not seen. Chosen because it needs no training and no weights, uses the very catalog the
-  objects come from (a held-out instance still has its class's proportions), and fails the way a
-  detector does in clutter (merged or occluded segments stop looking like their class).
+  only ever shrink what is seen). None closer than ``max_distance`` means the object is not seen. Among the
+  others the segment with the lowest **contrast** wins: its distance to the named class less its distance
+  to the nearest *other* catalog class. A cup is close to a hair spray's prototypes when the hair spray is
+  half hidden, but closer still to a cup's; the contrast asks, as a classifier over the catalog's classes
+  would, whether the named class explains the segment better than any other (``score="distance"`` ranks
+  by the distance alone, as before 2026-12-24). Chosen because it needs no training and no weights, uses the
+  very catalog the objects come from (a held-out instance still has its class's proportions), and fails the
+  way a detector does in clutter (merged or occluded segments stop looking like their class).
 - ``clip``: with local CLIP weights, the colour crop of each segment against "a photo of a <class>"; the
   most similar crop wins (the paper's GroundingDINO+SAM role, as zero-shot classification).
 - ``oracle``: the renderer's label image says which object each segment is (an upper bound).
@@ -30,6 +34,7 @@ import numpy as np
 import torch
 import trimesh
 
+from fg_drake.errors import FgDrakeError
 from fg_drake.perception.segmentation import Segment
 
 FOOTPRINT_CELL = 0.005  # m, grid cell of the fill measure
@@ -38,13 +43,15 @@ SIZE_SIGMA = 0.25  # log size ratio that costs one unit of distance when the seg
 SMALLER_WEIGHT = 0.35  # relative cost of a segment smaller than the prototype (occlusion, one view)
 FILL_SIGMA = 0.2
 PROTOTYPE_SAMPLES = 3000
+GEOMETRY_SCORES = ("contrast", "distance")
 
 
 @dataclass(frozen=True)
 class Grounding:
     """The chosen segment (index into the segments given, None when none fits) and every segment's score.
 
-    ``scores`` are distances for ``geometry`` (lower is better) and similarities for ``clip`` / ``oracle``.
+    ``scores`` are the ranking scores for ``geometry`` (contrasts or distances: lower is better) and similarities
+    for ``clip`` / ``oracle``.
     """
 
     index: int | None
@@ -85,6 +92,14 @@ def class_prototypes(class_name: str) -> np.ndarray:
     return np.array(prototypes)
 
 
+@lru_cache(maxsize=128)
+def other_prototypes(class_name: str) -> np.ndarray:
+    """Shape features [P, 4] of every other catalog class's prototypes, stacked (the contrast's alternatives)."""
+    from fg_drake.objects.catalog import list_classes
+
+    return np.concatenate([class_prototypes(name) for name in list_classes() if name != class_name])
+
+
 def shape_distance(features: np.ndarray, prototypes: np.ndarray) -> float:
     """Smallest distance of one segment's features to any prototype (see the module docstring)."""
     ratio = np.log(features[None, :3] / prototypes[:, :3]) / SIZE_SIGMA
@@ -93,17 +108,38 @@ def shape_distance(features: np.ndarray, prototypes: np.ndarray) -> float:
     return float(np.sqrt(np.min(np.sum(ratio**2, axis=1) + fill**2)))
 
 
-def ground_by_geometry(segments: list[Segment], class_name: str, table_z: float, max_distance: float) -> Grounding:
-    """The segment whose shape is closest to the class's catalog prototypes."""
-    prototypes = class_prototypes(class_name)
-    scores = np.array([shape_distance(shape_features(s.points, table_z), prototypes) for s in segments])
-    if not len(scores):
-        return Grounding(None, scores, "geometry", "no object segment to ground")
-    best = int(np.argmin(scores))
-    if scores[best] > max_distance:
-        reason = f"no segment looks like a {class_name} (closest shape distance {scores[best]:.2f} > {max_distance})"
-        return Grounding(None, scores, "geometry", reason)
-    return Grounding(best, scores, "geometry")
+class ShapeScore:
+    """How well segments fit the named class: the distance to its prototypes, and the score that ranks them
+    (``contrast``: that distance less the nearest other catalog class's; ``distance``: the distance itself)."""
+
+    def __init__(self, class_name: str, table_z: float, score: str = "contrast") -> None:
+        if score not in GEOMETRY_SCORES:
+            raise FgDrakeError(f"geometry score '{score}' is not one of {', '.join(GEOMETRY_SCORES)}")
+        self.prototypes = class_prototypes(class_name)  # an unknown class is an FgDrakeError naming it
+        self.others = other_prototypes(class_name) if score == "contrast" else None
+        self.table_z = table_z
+
+    def __call__(self, segment: Segment) -> tuple[float, float]:
+        """(distance, ranking score) of one segment; lower is better for both."""
+        features = shape_features(segment.points, self.table_z)
+        distance = shape_distance(features, self.prototypes)
+        return distance, distance if self.others is None else distance - shape_distance(features, self.others)
+
+
+def ground_by_geometry(segments: list[Segment], class_name: str, table_z: float, max_distance: float,
+                       score: str = "contrast") -> Grounding:
+    """Among the segments within ``max_distance`` of the class's catalog prototypes, the one ``score`` ranks
+    best (module doc)."""
+    shape = ShapeScore(class_name, table_z, score)
+    fits = np.array([shape(s) for s in segments]).reshape(-1, 2)
+    if not len(fits):
+        return Grounding(None, fits[:, 1], "geometry", "no object segment to ground")
+    close = fits[:, 0] <= max_distance
+    if not close.any():
+        nearest = fits[:, 0].min()
+        reason = f"no segment looks like a {class_name} (closest shape distance {nearest:.2f} > {max_distance})"
+        return Grounding(None, fits[:, 1], "geometry", reason)
+    return Grounding(int(np.argmin(np.where(close, fits[:, 1], np.inf))), fits[:, 1], "geometry")
 
 
 class ImageTextModel(Protocol):

@@ -281,7 +281,8 @@ class FoundationGraspSystem(LeafSystem):
         """The segments with the one that hides the named object cut out of its neighbours, if one does; as they
         are when the class has no catalog geometry (grounding then says so)."""
         try:
-            return split_for_grounding(segments, rgb, class_name, self._workspace.table_z)
+            return split_for_grounding(segments, rgb, class_name, self._workspace.table_z,
+                                       score=self._config.geometry_score)
         except FgDrakeError:
             return segments
 
@@ -295,7 +296,7 @@ class FoundationGraspSystem(LeafSystem):
             return ground_by_clip(segments, rgb, class_name, self._clip)
         try:
             return ground_by_geometry(segments, class_name, self._workspace.table_z,
-                                      self._config.max_grounding_distance)
+                                      self._config.max_grounding_distance, self._config.geometry_score)
         except FgDrakeError:
             reason = f"'{class_name}' has no catalog geometry to ground by (use grounding clip or oracle)"
             return Grounding(None, np.zeros(len(segments)), "geometry", reason)

@@ -48,7 +48,7 @@ from fg_drake.learning.baselines import KnownConcepts
 from fg_drake.objects.annotations import compatible_tasks, task_rule
 from fg_drake.objects.catalog import instances_per_class, list_classes
 from fg_drake.paths import user_cache_dir
-from fg_drake.perception.grounding import ClipFeatures, class_prototypes, segment_owner
+from fg_drake.perception.grounding import ClipFeatures, class_prototypes, other_prototypes, segment_owner
 from fg_drake.scenario import ObjectConfig, PlacementConfig
 from fg_drake.station.build import Station
 from fg_drake.station.cameras import image_array
@@ -219,6 +219,8 @@ def tog_resources(setup: TrialSetup) -> TogResources:
         for name in classes:
             if name in catalog:  # a class without catalog geometry is a recorded grounding failure
                 class_prototypes(name)
+                if config.geometry_score == "contrast":
+                    other_prototypes(name)
     return resources
 
 

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from fg_drake.errors import FgDrakeError
+from fg_drake.perception.grounding import GEOMETRY_SCORES
 
 METHODS = ("foundationgrasp", "graspgpt", "tag")
 HELD_OUT_PARTS = ("test", "validation")  # the parts of what a checkpoint held out (its ``held_out`` meta)
@@ -64,6 +65,8 @@ class TogConfig:
     clip_path: str = ""  # local CLIP weights (folder or open_clip file): grounding clip; a checkpoint's image tokens
     clip_model: str = ""  # open_clip model name, e.g. ViT-B-32
     max_grounding_distance: float = 3.0  # geometry grounding: no segment closer than this is "not seen"
+    geometry_score: str = "contrast"  # geometry grounding and the colour split rank segments by the contrast
+    # (distance to the named class less the nearest other catalog class's) | distance (to the named class alone)
     distractors: list[int] = dc.field(default_factory=lambda: [0, 0])  # how many, inclusive range
     distractor_classes: list[str] = dc.field(default_factory=list)  # empty: catalog classes outside the pool
     clutter: str = "light"  # light: apart | medium: touching, light occlusion | heavy: piled, occluded
@@ -98,6 +101,7 @@ def check_tog_config(config: TogConfig, where: str = "tog") -> None:
         ("method", config.method, METHODS),
         ("segmentation", config.segmentation, SEGMENTATIONS),
         ("grounding", config.grounding, GROUNDINGS),
+        ("geometry_score", config.geometry_score, GEOMETRY_SCORES),
         ("clutter", config.clutter, CLUTTER_LEVELS),
     ):
         if value not in choices:
