@@ -15,7 +15,6 @@ from pathlib import Path
 import numpy as np
 
 from fg_drake.errors import FgDrakeError
-from fg_drake.perception.grounding import GEOMETRY_SCORES
 
 METHODS = ("foundationgrasp", "graspgpt", "tag")
 HELD_OUT_PARTS = ("test", "validation")  # the parts of what a checkpoint held out (its ``held_out`` meta)
@@ -95,6 +94,7 @@ def _range_check(where: str, key: str, values: list, low: float, high: float) ->
 def check_tog_config(config: TogConfig, where: str = "tog") -> None:
     """Load-time checks the types cannot express (names, ranges, choices); the pools are resolved later."""
     from fg_drake.objects.catalog import class_info
+    from fg_drake.perception.grounding import GEOMETRY_SCORES  # imports torch: not at scenario load
     from fg_drake.vocabulary import TASKS
 
     for key, value, choices in (
