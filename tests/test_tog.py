@@ -310,20 +310,27 @@ def test_the_knowledge_rule_sweeps_over_the_recorded_affordance_scores():
 
 
 def test_tog_resources_build_the_grounding_prototypes_of_the_pool_up_front(tmp_path):
-    from fg_drake.perception.grounding import class_prototypes
+    from fg_drake.objects.catalog import list_classes
+    from fg_drake.perception.grounding import class_prototypes, other_prototypes
+
+    def prototypes_built(config: TogConfig) -> int:
+        scenario.tog = config
+        class_prototypes.cache_clear()
+        other_prototypes.cache_clear()  # other tests may have built them: each count starts from nothing
+        tog_resources(setup)
+        return class_prototypes.cache_info().currsize
 
     scenario = Scenario()
     scenario.source_path = str(tmp_path / "tog.yaml")
-    scenario.tog = TogConfig(method="tag", classes_from="list", classes=["mug", "toaster"], tasks_from="list",
-                             tasks=["pour"])
+    config = TogConfig(method="tag", classes_from="list", classes=["mug", "toaster"], tasks_from="list",
+                       tasks=["pour"])
     setup = TrialSetup.create(scenario, tmp_path / "cache")
-    class_prototypes.cache_clear()
-    tog_resources(setup)
-    assert class_prototypes.cache_info().currsize == 1  # the mug; a toaster has no catalog geometry to ground by
-    scenario.tog = dc.replace(scenario.tog, grounding="oracle")
-    class_prototypes.cache_clear()
-    tog_resources(setup)
-    assert class_prototypes.cache_info().currsize == 0
+    # The contrast (the default) weighs the mug against every other catalog class; a toaster has no catalog
+    # geometry to ground by.
+    assert prototypes_built(config) == len(list_classes())
+    assert prototypes_built(dc.replace(config, geometry_score="distance")) == 1  # the mug's alone
+    assert prototypes_built(dc.replace(config, grounding="oracle")) == 0
+    scenario.tog = dc.replace(config, grounding="oracle")
     scenario.tog = dc.replace(scenario.tog, tasks_from="test")  # the default checkpoint held out classes
     with pytest.raises(FgDrakeError, match="this one was trained for the held-out class setting"):
         tog_resources(setup)  # before any trial
