@@ -138,9 +138,12 @@ def synthetic_shard(class_name: str, instance_id: str, rng: np.random.Generator,
     compatible[3] = class_name != "knife"  # knives cannot scoop: all negative
     if not compatible[3]:
         labels[:, 3] = 0
-    part_labels = labels.copy()  # and one more grasp per compatible task on its parts but unstable by the close
+    # The grasp nearest the middle slips when closed: negative for every task, but on the parts of each compatible one.
     middle = int(np.argmin(np.abs(xs)))
-    part_labels[middle, compatible & (labels[middle] == 0)] = 1
+    part_labels = labels.copy()
+    part_labels[middle, compatible & (labels[middle] != -1)] = 1
+    labels[middle][labels[middle] != -1] = 0
+    stable = np.arange(grasps) != middle
     rgb = rng.integers(0, 255, (views, 16, 16, 3), dtype=np.uint8)
     rgb[..., CLASSES.index(class_name) % 3] = 255
     left_held = np.array([task in ("pour", "scoop") for task in TASKS])  # parts "left" (x < 0) and "right"
@@ -162,7 +165,7 @@ def synthetic_shard(class_name: str, instance_id: str, rng: np.random.Generator,
         rgb=rgb, intrinsics=np.tile(np.eye(3), (views, 1, 1)), X_OC=np.tile(np.eye(4), (views, 1, 1)),
         X_OG=X_OG, widths=np.full(grasps, 0.04, dtype=np.float32),
         sampler_scores=rng.random(grasps).astype(np.float32), labels=labels, compatible=compatible,
-        part_labels=part_labels, point_parts=point_parts,
+        part_labels=part_labels, point_parts=point_parts, stable=stable,
     )
 
 

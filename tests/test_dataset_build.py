@@ -14,7 +14,7 @@ from scipy.spatial import cKDTree
 from fg_drake.cli import main
 from fg_drake.errors import FgDrakeError
 from fg_drake.grasping import gripper
-from fg_drake.grasping.ground_truth import labeler_for
+from fg_drake.grasping.ground_truth import TablePlane, labeler_for
 from fg_drake.learning.dataset_build import (
     BuildConfig,
     Job,
@@ -104,6 +104,12 @@ def test_part_labels_add_the_grasps_on_the_right_parts_that_the_close_calls_unst
         contact = labeler.contact(mug.X_OG[g], float(mug.widths[g]))
         assert not contact.stable and contact.touched_parts, contact.reason
         assert labeler.label(contact, TASKS[t]).compatible
+    assert (~mug.stable).any() and mug.stable.any()
+    for g in range(len(mug.X_OG)):  # the close's verdict; a table can only take stability away
+        if mug.stable[g]:
+            assert labeler.contact(mug.X_OG[g], float(mug.widths[g])).stable
+        else:
+            assert not labeler.contact(mug.X_OG[g], float(mug.widths[g]), TablePlane.level(0.0)).stable
 
 
 def test_point_parts_put_every_point_on_the_part_it_was_rendered_on(built):

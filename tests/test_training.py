@@ -288,6 +288,53 @@ def test_part_labels_replace_the_labels_and_a_shard_without_them_is_named(datase
         write_shard(tmp_path / "bad", losing)
 
 
+def test_stable_grasps_only_leaves_the_grasps_whose_close_is_unstable_unlabelled(dataset, features, tmp_path):
+    """`--grasps stable` (TaskGrasp's protocol: only stable grasps are labelled) trains and scores on the grasps
+    whose close is stable; a shard built before the stable array is named, and so is a stable array that calls a
+    positive grasp unstable."""
+    index = read_index(dataset)
+    shaky = tmp_path / "shaky"
+    records = []
+    for record in index.instances:  # grasp 2 of every shard: on its parts for some tasks, but its close slips
+        shard = read_shard(dataset, record, index.tasks)
+        labels, stable = shard.labels.copy(), shard.stable.copy()
+        labels[2], stable[2] = 0, False
+        records.append(write_shard(shaky, replace(shard, labels=labels, stable=stable)))
+    write_index(shaky, index.tasks, records)
+    shutil.copy(dataset / "splits.json", shaky / "splits.json")
+    shaky_index = read_index(shaky)
+    every, stable_only = ShardStore(shaky_index)[0], ShardStore(shaky_index, grasps="stable")[0]
+    assert (stable_only.labels[2] == -1).all() and (stable_only.part_labels[2] == -1).all()
+    assert (every.part_labels[2] == 1).any()  # it would be a positive of the parts labels
+    assert not every.stable[2] and (~every.stable).sum() == 2  # and the double's slipping middle grasp
+    assert (stable_only.labels[every.stable] == every.labels[every.stable]).all()
+    assert (stable_only.labels[~every.stable] == -1).all()
+    split = load_split(shaky_index, "instance", 0)
+    tag = {stable: {(pair.instance_id, pair.task): len(pair.labels) for pair in evaluate_split(
+        split, ShardStore(shaky_index, grasps="stable" if stable else "all"), {}, None, FixedKnowledge(),
+        instruction)["tag"]} for stable in (False, True)}
+    assert tag[True] and tag[True] == {pair: count - 2 for pair, count in tag[False].items()}  # both are gone
+    result = evaluate_all(shaky, tmp_path / "no_runs", tmp_path / "eval", features, FixedKnowledge(), instruction,
+                          settings=("instance",), folds=(0,), grasp_set="stable", oracle=True)
+    assert result["grasps"] == "stable"  # on stable grasps the labels are the parts': the part oracle is exact
+    assert result["summary"]["oracle_parts"]["instance"]["instance"]["mean"] == pytest.approx(1.0)
+    on_stable = trainer(shaky, features, tmp_path / "stable", train=replace(TRAIN, grasps="stable"))
+    assert len(on_stable.train_set.labels()) < len(trainer(shaky, features, tmp_path / "all").train_set.labels())
+    assert on_stable.meta()["train_config"]["grasps"] == "stable"
+    old = tmp_path / "old"
+    write_index(old, index.tasks, [write_shard(old, replace(every, stable=None))])
+    assert ShardStore(read_index(old))[0].stable is None
+    with pytest.raises(FgDrakeError, match=f"{old / 'shards'}.*no stable array"):
+        ShardStore(read_index(old), grasps="stable")[0]
+    with pytest.raises(FgDrakeError, match="grasps 'shaky'"):
+        ShardStore(index, grasps="shaky")
+    with pytest.raises(FgDrakeError, match="grasps must be one of"):
+        replace(TRAIN, grasps="shaky")
+    wrong = replace(every, stable=np.zeros(len(every.labels), dtype=bool))  # positives cannot be unstable
+    with pytest.raises(FgDrakeError, match="stable must be bool"):
+        write_shard(tmp_path / "bad", wrong)
+
+
 def test_point_parts_round_trip_follow_the_task_columns_and_bad_or_partial_ones_are_named(dataset, tmp_path):
     index = read_index(dataset)
     shard = ShardStore(index)[0]

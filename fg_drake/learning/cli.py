@@ -10,13 +10,17 @@ from pathlib import Path
 
 from fg_drake.errors import FgDrakeError
 from fg_drake.learning.baselines import LEARNED
-from fg_drake.learning.dataset_format import LABEL_KINDS
+from fg_drake.learning.dataset_format import GRASP_SETS, LABEL_KINDS
 from fg_drake.learning.evaluator import ABLATIONS, PRESETS, preset
 from fg_drake.learning.splits import NUM_FOLDS, PARTS, SETTINGS
 from fg_drake.learning.text_features import TextFeatures
 
 DEFAULT_DATASET = Path("data/simtaskgrasp")
 DEFAULT_RUNS = Path("runs")
+
+GRASPS_HELP = ("the grasps read: all (default) or stable, only those the labeller's close calls stable (TaskGrasp's "
+               "protocol: its 25 grasps per instance are stable, so a label judges the task's parts alone; needs a "
+               "dataset built with stable arrays)")
 
 
 def _add_text_arguments(parser: argparse.ArgumentParser) -> None:
@@ -111,6 +115,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     train.add_argument("--labels", choices=LABEL_KINDS, default="positive",
                        help="grasp labels to train on: positive (stable by the labeller's close and on the task's "
                        "parts, the default) or parts (on the task's parts, however stable the close)")
+    train.add_argument("--grasps", choices=GRASP_SETS, default="all", help=GRASPS_HELP)
     train.add_argument("--workers", type=int, default=0, help="DataLoader worker processes")
     train.add_argument("--seed", type=int, default=0)
     train.add_argument("--out", type=Path, default=DEFAULT_RUNS, help="runs folder")
@@ -127,6 +132,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                           help="the split part scored: test (default), val (what picked the epochs) or train")
     evaluate.add_argument("--labels", choices=LABEL_KINDS, default="positive",
                           help="grasp labels the scores are ranked against (see train --labels)")
+    evaluate.add_argument("--grasps", choices=GRASP_SETS, default="all", help=GRASPS_HELP)
     evaluate.add_argument("--oracle", action="store_true",
                           help="add the part-knowledge ceiling (row oracle_parts): grasps on the task's parts first, "
                                "each group in the sampler's order")
@@ -187,12 +193,15 @@ def _train(args: argparse.Namespace) -> int:
         variants.append(f"rank{args.rank_weight:g}")
     if args.labels != "positive":
         variants.append(args.labels)
+    if args.grasps != "all":
+        variants.append(f"{args.grasps}grasps")
     if args.image_encoder_path is not None:
         overrides["image_source"] = "precomputed"
         variants.append("clipimg")
     config = preset(args.config, tuple(args.ablation), **overrides)
     train_config = TrainConfig(seed=args.seed, num_workers=args.workers, max_samples_per_epoch=args.max_samples,
-                               item=args.item, rank_weight=args.rank_weight, labels=args.labels)
+                               item=args.item, rank_weight=args.rank_weight, labels=args.labels,
+                               grasps=args.grasps)
     if args.epochs is not None:
         train_config = replace(train_config, epochs=args.epochs)
     if args.batch_size is not None:
@@ -221,7 +230,7 @@ def _evaluate(args: argparse.Namespace) -> int:
     out = args.out or args.runs / "evaluation"
     evaluate_all(args.dataset, args.runs, out, features, knowledge, instruction, tuple(args.settings),
                  tuple(args.folds), args.methods, device=args.device, part=args.part, grasp_labels=args.labels,
-                 oracle=args.oracle, images=images)
+                 grasp_set=args.grasps, oracle=args.oracle, images=images)
     print(f"results, map.png and precision-recall plots in {out}")
     return 0
 

@@ -16,7 +16,8 @@ and O is that pose's table frame.
    grasps no single view offers). Too few table grasps (flat objects: forks, books) are topped up from the
    fused cloud, then from a pass with no table (the object as held clear of it), labelled without it.
 3. Each grasp is closed once on the true meshes (:class:`fg_drake.grasping.ground_truth.GraspLabeler`) and
-   labelled for every task; an incompatible class-task pair has only negatives.
+   labelled for every task; an incompatible class-task pair has only negatives. Whether the close is stable is
+   kept per grasp too (TaskGrasp labels only stable grasps; evaluation and training can keep to those).
 4. RGB views are stored as square crops around the object's silhouette, resized to ``crop`` pixels.
 5. Every stored cloud point keeps the part it was rendered on (the label image at its pixel; a fused point, a
    voxel average, takes its nearest view point's), with the parts each task's rule holds: the per-point form of
@@ -286,9 +287,11 @@ def build_instance(job: Job, config: BuildConfig, tasks: tuple[str, ...] = TASKS
     labeler = labeler_for(obj)
     labels = np.zeros((len(chosen), len(tasks)), dtype=np.int8)
     part_labels = np.zeros_like(labels)
+    stable = np.zeros(len(chosen), dtype=bool)
     for g, (candidate, table_z) in enumerate(chosen):
         table_plane = None if table_z is None else TablePlane.level(table_z)  # topped-up grasps: no table
         contact = labeler.contact(candidate.X_WG, candidate.width, table_plane)
+        stable[g] = contact.stable
         verdicts = [labeler.label(contact, task) for task in tasks]
         labels[g] = [verdict.positive for verdict in verdicts]
         part_labels[g] = [verdict.compatible for verdict in verdicts]
@@ -314,6 +317,7 @@ def build_instance(job: Job, config: BuildConfig, tasks: tuple[str, ...] = TASKS
         sampler_scores=np.array([c.score for c, _ in chosen], dtype=np.float32),
         labels=labels,
         part_labels=part_labels,
+        stable=stable,
         compatible=compatible,
         point_parts=_point_parts(obj, table, tuple(tasks), partial, point_parts, kept, fused[fused_kept]),
         fused_colours=_nearest_view_values(np.concatenate(partial).reshape(-1, 3), np.concatenate(colours),

@@ -89,7 +89,9 @@ class InstanceShard:
     before 2026-12-22. point_parts: the part of every cloud point (:class:`PointParts`); None in shards built
     before 2026-12-23 and for classes the annotation table does not cover. fused_colours: [N, 3] and
     partial_colours: [P, 3] uint8, the rendered colour of every cloud point (TaskGrasp's clouds are XYZRGB);
-    None in shards built before 2026-12-24.
+    None in shards built before 2026-12-24. stable: [G] bool, whether the labeller's close of each grasp is stable,
+    whatever it touches (TaskGrasp labels only stable grasps: ``ShardStore(grasps="stable")``); None in shards
+    built before 2026-12-24, midday.
     """
 
     class_name: str
@@ -110,6 +112,7 @@ class InstanceShard:
     point_parts: PointParts | None = None
     fused_colours: np.ndarray | None = None
     partial_colours: np.ndarray | None = None
+    stable: np.ndarray | None = None
 
     def partial_cloud(self, view: int) -> np.ndarray:
         """The single-view cloud of one camera view."""
@@ -154,6 +157,9 @@ _ARRAY_SPECS: dict[str, tuple[np.dtype, tuple[int | None, ...]]] = {
 
 
 LABEL_KINDS = ("positive", "parts")  # which grasp labels training and evaluation read: labels or part_labels
+# Which of a shard's grasps training and evaluation read: all of them, or the ones whose close is stable (TaskGrasp's
+# 25 are a farthest-point subset of stable grasps, so its labels judge the task's parts alone).
+GRASP_SETS = ("all", "stable")
 
 
 def _shape_ok(shape: tuple[int, ...], expected: tuple[int | None, ...]) -> bool:
@@ -184,6 +190,8 @@ def validate_shard(shard: InstanceShard, where: str) -> None:
          "len(part_names)) per fused and partial point and a bool [parts, tasks] grasp_parts")),
         (_point_colours_ok(shard),
          "fused_colours and partial_colours must both be uint8 [points, 3], one row per fused and partial point"),
+        (shard.stable is None or _stable_ok(shard),
+         "stable must be bool with one entry per grasp, and true wherever a grasp's labels are positive"),
         (
             len(shard.partial_offsets) >= 1
             and shard.partial_offsets[0] == 0
@@ -203,6 +211,12 @@ def _part_labels_ok(shard: InstanceShard) -> bool:
     if not isinstance(parts, np.ndarray) or parts.dtype != np.int8 or parts.shape != labels.shape:
         return False
     return bool(((parts == UNLABELLED) == (labels == UNLABELLED)).all() and (parts[labels == 1] == 1).all())
+
+
+def _stable_ok(shard: InstanceShard) -> bool:
+    stable = shard.stable
+    return (isinstance(stable, np.ndarray) and stable.dtype == np.bool_ and stable.shape == (len(shard.labels),)
+            and bool(stable[(shard.labels == 1).any(axis=1)].all()))
 
 
 def _point_parts_ok(shard: InstanceShard) -> bool:
@@ -238,6 +252,8 @@ def write_shard(root: Path, shard: InstanceShard) -> InstanceRecord:
     arrays = {name: getattr(shard, name) for name in _ARRAY_SPECS}
     if shard.part_labels is not None:
         arrays["part_labels"] = shard.part_labels
+    if shard.stable is not None:
+        arrays["stable"] = shard.stable
     if shard.point_parts is not None:
         parts = shard.point_parts
         arrays.update(part_names=np.array(parts.names, dtype=np.str_), fused_parts=parts.fused,
@@ -274,6 +290,7 @@ def read_shard(root: Path, record: InstanceRecord, tasks: tuple[str, ...] | None
                 tasks=tuple(str(t) for t in data["tasks"]),
                 **{name: data[name] for name in _ARRAY_SPECS},
                 part_labels=data.get("part_labels"),
+                stable=data.get("stable"),
                 point_parts=_read_point_parts(data, path),
                 **_read_point_colours(data, path),
             )

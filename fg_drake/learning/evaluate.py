@@ -183,12 +183,13 @@ def evaluate_all(dataset: Path, runs: Path, out: Path, features: TextFeatures, k
                  instruction: InstructionFn, settings: tuple[str, ...] = SETTINGS,
                  folds: tuple[int, ...] = tuple(range(NUM_FOLDS)), labels: list[str] | None = None,
                  device: str = "cpu", part: str = "test", grasp_labels: str = "positive",
-                 oracle: bool = False, images: ImageFeatures | None = None) -> dict[str, Any]:
+                 grasp_set: str = "all", oracle: bool = False, images: ImageFeatures | None = None) -> dict[str, Any]:
     """Evaluate every run (and TAG, and with ``oracle`` the part-knowledge ceiling) per setting and fold on one
-    part of each split (the test part unless told), against the ``grasp_labels`` kind of label; write
+    part of each split (the test part unless told), against the ``grasp_labels`` kind of label, on the
+    ``grasp_set`` grasps (all, or the stable ones: TaskGrasp's protocol); write
     results.json, map.png, pr_<setting>.png. ``images``: the CLIP image tokens of runs that read them."""
     index = read_index(dataset)
-    store = ShardStore(index, grasp_labels)
+    store = ShardStore(index, grasp_labels, grasp_set)
     per_fold: dict[str, dict[str, dict[int, dict[str, float]]]] = defaultdict(lambda: defaultdict(dict))
     pooled: dict[str, dict[str, list[ScoredPair]]] = defaultdict(lambda: defaultdict(list))
     for setting in settings:
@@ -203,7 +204,7 @@ def evaluate_all(dataset: Path, runs: Path, out: Path, features: TextFeatures, k
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     per_fold_plain = {k: {s: dict(v) for s, v in d.items()} for k, d in per_fold.items()}
-    result = {"part": part, "labels": grasp_labels, "summary": summary, "per_fold": per_fold_plain}
+    result = {"part": part, "labels": grasp_labels, "grasps": grasp_set, "summary": summary, "per_fold": per_fold_plain}
     (out / "results.json").write_text(json.dumps(result, indent=1))
     print_table(summary, settings, part)
     plot_map(summary, settings, out / "map.png", part)

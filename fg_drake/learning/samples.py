@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, replace
+from pathlib import Path
 from typing import Any, Protocol
 
 import numpy as np
@@ -20,6 +21,7 @@ from torch.utils.data import Dataset
 from fg_drake.errors import FgDrakeError
 from fg_drake.learning.baselines import KnownConcepts
 from fg_drake.learning.dataset_format import (
+    GRASP_SETS,
     LABEL_KINDS,
     UNLABELLED,
     DatasetIndex,
@@ -147,13 +149,17 @@ class ShardStore:
     """Shards loaded once and kept (a SimTaskGrasp instance is well under a megabyte).
 
     With ``labels="parts"`` each shard's ``labels`` are its ``part_labels`` (on the task's parts, however
-    stable the labeller's close), so that everything downstream trains and scores against them unchanged.
+    stable the labeller's close), so that everything downstream trains and scores against them unchanged. With
+    ``grasps="stable"`` the grasps whose close is not stable are unlabelled (TaskGrasp's protocol: only stable
+    grasps are labelled), the same way.
     """
 
-    def __init__(self, index: DatasetIndex, labels: str = "positive") -> None:
+    def __init__(self, index: DatasetIndex, labels: str = "positive", grasps: str = "all") -> None:
         if labels not in LABEL_KINDS:
             raise FgDrakeError(f"labels '{labels}' is not one of {', '.join(LABEL_KINDS)}")
-        self.index, self.labels = index, labels
+        if grasps not in GRASP_SETS:
+            raise FgDrakeError(f"grasps '{grasps}' is not one of {', '.join(GRASP_SETS)}")
+        self.index, self.labels, self.grasps = index, labels, grasps
         self._shards: dict[int, InstanceShard] = {}
 
     def __getitem__(self, position: int) -> InstanceShard:
@@ -166,8 +172,20 @@ class ShardStore:
                                        "2026-12-22): rebuild the dataset with `fg-drake dataset build` for labels "
                                        "'parts'")
                 shard = replace(shard, labels=shard.part_labels)
+            if self.grasps == "stable":
+                shard = _stable_grasps_only(shard, shard_path(self.index.root, record))
             self._shards[position] = shard
         return self._shards[position]
+
+
+def _stable_grasps_only(shard: InstanceShard, path: Path) -> InstanceShard:
+    """The shard with every grasp whose close is not stable unlabelled (labels and part labels)."""
+    if shard.stable is None:
+        raise FgDrakeError(f"shard {path} has no stable array (built before 2026-12-24, midday): rebuild the dataset "
+                           "with `fg-drake dataset build` for grasps 'stable'")
+    unstable = ~shard.stable[:, None]
+    parts = None if shard.part_labels is None else np.where(unstable, UNLABELLED, shard.part_labels).astype(np.int8)
+    return replace(shard, labels=np.where(unstable, UNLABELLED, shard.labels).astype(np.int8), part_labels=parts)
 
 
 @dataclass

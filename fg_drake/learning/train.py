@@ -31,7 +31,7 @@ from torch.utils.data import DataLoader, WeightedRandomSampler
 from fg_drake.errors import FgDrakeError
 from fg_drake.learning.baselines import build_model
 from fg_drake.learning.checkpoint import load_checkpoint, save_checkpoint
-from fg_drake.learning.dataset_format import LABEL_KINDS, read_index
+from fg_drake.learning.dataset_format import GRASP_SETS, LABEL_KINDS, read_index
 from fg_drake.learning.evaluate import CHECKPOINT_NAME, score_pairs
 from fg_drake.learning.evaluator import (
     EvaluatorConfig,
@@ -85,6 +85,7 @@ class TrainConfig:
     item: str = "grasp"
     rank_weight: float = 0.0
     labels: str = "positive"  # the grasp labels trained on: positive or parts (dataset_format.LABEL_KINDS)
+    grasps: str = "all"  # the grasps trained on: all or stable ones (dataset_format.GRASP_SETS)
     augment: AugmentConfig = field(default_factory=AugmentConfig)
 
     def __post_init__(self) -> None:
@@ -92,6 +93,8 @@ class TrainConfig:
             raise FgDrakeError(f"train config: item must be one of {ITEMS}, got '{self.item}'")
         if self.labels not in LABEL_KINDS:
             raise FgDrakeError(f"train config: labels must be one of {LABEL_KINDS}, got '{self.labels}'")
+        if self.grasps not in GRASP_SETS:
+            raise FgDrakeError(f"train config: grasps must be one of {GRASP_SETS}, got '{self.grasps}'")
         if self.rank_weight < 0.0 or (self.rank_weight > 0.0 and self.item != "pair"):
             raise FgDrakeError(f"train config: rank_weight must be >= 0 and needs pair items, got "
                                f"{self.rank_weight} with item '{self.item}'")
@@ -161,7 +164,7 @@ class Trainer:
         index = read_index(dataset)
         split = load_split(index, setting, fold)
         self.held_out = {"val": list(split.val), "test": list(split.test)}
-        self.store = ShardStore(index, train_config.labels)
+        self.store = ShardStore(index, train_config.labels, train_config.grasps)
         train_pairs = items(split, index, "train")
         if self.image_encoder is not None:  # every view a train or validation item can draw, encoded up front
             for position in sorted({i for i, _ in train_pairs} | {i for i, _ in items(split, index, "val")}):
