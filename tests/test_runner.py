@@ -2,10 +2,15 @@
 
 import json
 
+import pytest
+
 from fg_drake.cli import main
+from fg_drake.errors import FgDrakeError
 from fg_drake.paths import scenarios_dir
+from fg_drake.scenario import Scenario
 from fg_drake.trials.records import StageOutcome, TrialRecord, append_record, read_records
-from fg_drake.trials.runner import _resume
+from fg_drake.trials.runner import _resume, check_same_scenario, input_fingerprints
+from fg_drake.trials.tog_config import TogConfig
 
 
 def _record(trial: int) -> TrialRecord:
@@ -55,3 +60,26 @@ def test_method_override_needs_a_tog_scenario(tmp_path, capsys):
     assert main(["run", scenario, "--method", "tag", "--out", str(tmp_path)]) == 2
     assert "need a scenario with a tog section" in capsys.readouterr().err
     assert not (tmp_path / "trials.jsonl").exists()
+
+
+def test_a_folder_resumes_only_with_the_checkpoint_its_trials_read(tmp_path):
+    """The scenario names its checkpoint; a file replaced under that name is another model, and must not mix in."""
+    checkpoint = tmp_path / "model.pt"
+    checkpoint.write_bytes(b"first weights")
+    scenario = Scenario()
+    scenario.source_path = str(tmp_path / "tog.yaml")
+    scenario.tog = TogConfig(checkpoint=str(checkpoint))
+    out = tmp_path / "run"
+    out.mkdir()
+    check_same_scenario(out, scenario, finished=False)
+    check_same_scenario(out, scenario, finished=True)  # the same file: it resumes
+    checkpoint.write_bytes(b"other weights")
+    with pytest.raises(FgDrakeError, match=rf"{checkpoint} \(tog.checkpoint\): the file changed since the trials in "
+                                           rf"{out} ran"):
+        check_same_scenario(out, scenario, finished=True)
+    check_same_scenario(out, scenario, finished=False)  # a run with no finished trials records the new file
+    check_same_scenario(out, scenario, finished=True)
+    tag = Scenario()
+    tag.source_path = scenario.source_path
+    tag.tog = TogConfig(method="tag", classes_from="list", classes=["mug"], tasks_from="list", tasks=["pour"])
+    assert input_fingerprints(tag) == {}  # TAG on listed classes reads no checkpoint

@@ -20,10 +20,12 @@ from fg_drake.trials.plots import plot_tally
 from fg_drake.trials.records import TrialRecord, append_record, read_records
 from fg_drake.trials.recycled import map_in_fresh_processes
 from fg_drake.trials.tally import print_tally, tally, wide_console
+from fg_drake.trials.tog_config import run_checkpoint
 from fg_drake.trials.worker import run_trial_from_text, scenario_text
 
 RECORDS_FILE, SUMMARY_FILE, PLOT_FILE = "trials.jsonl", "summary.json", "summary.png"
 SCENARIO_FILE = "scenario.yaml"  # the scenario the folder's trials ran, overrides included
+INPUTS_FILE = "inputs.json"  # SHA-256 of the files that scenario names (its TOG checkpoint)
 # what a resumed run may change: how many trials, how processes are recycled, where the file and folder are
 RESUMABLE_KEYS = ("source_path", "trials.count", "trials.trials_per_process", "trials.output_dir")
 
@@ -83,6 +85,32 @@ def check_same_scenario(out_dir: Path, scenario: Scenario, finished: bool) -> No
                                f"there, {current.get(key)!r} now, {len(changed)} keys differ); run into another "
                                "--out folder, or with the same settings")
     path.write_text(text)
+    _check_same_inputs(out_dir, scenario, finished)
+
+
+def input_fingerprints(scenario: Scenario) -> dict[str, dict[str, str]]:
+    """The files a scenario names but does not hold, by key: path and SHA-256. A checkpoint replaced under the same
+    name is another model, which the scenario's text alone would not show."""
+    if scenario.tog is None or (checkpoint := run_checkpoint(scenario.tog)) is None:
+        return {}
+    from fg_drake.learning.calibration import file_sha256
+
+    return {"tog.checkpoint": {"path": str(checkpoint), "sha256": file_sha256(checkpoint)}}
+
+
+def _check_same_inputs(out_dir: Path, scenario: Scenario, finished: bool) -> None:
+    """Record the input files' fingerprints; a resumed run must read the same files as its finished trials."""
+    path, current = out_dir / INPUTS_FILE, input_fingerprints(scenario)
+    if finished and path.is_file():
+        recorded = json.loads(path.read_text())
+        for key in sorted(set(recorded) | set(current)):
+            before, now = recorded.get(key, {}), current.get(key, {})
+            if before.get("sha256") != now.get("sha256"):
+                raise FgDrakeError(f"{now.get('path', before.get('path'))} ({key}): the file changed since the trials "
+                                   f"in {out_dir} ran (sha256 {before.get('sha256', 'none')[:12]} there, "
+                                   f"{now.get('sha256', 'none')[:12]} now); run into another --out folder, or "
+                                   "restore the file")
+    path.write_text(json.dumps(current, indent=1))
 
 
 def trial_function(scenario: Scenario) -> Callable[..., TrialRecord]:

@@ -70,7 +70,7 @@ from fg_drake.trials.pick import (
     hold_outcome,
 )
 from fg_drake.trials.records import ENDED_AFTER, REJECTED, TrialRecord, divergence_recorded
-from fg_drake.trials.tog_config import HELD_OUT_PARTS, TogConfig, checkpoint_path
+from fg_drake.trials.tog_config import HELD_OUT_PARTS, TogConfig, run_checkpoint
 from fg_drake.vocabulary import TASKS, slug
 
 SNAPSHOT_DIR = "snapshots"  # beside the run's cache folder
@@ -204,8 +204,7 @@ def tog_resources(setup: TrialSetup) -> TogResources:
     the shape prototypes of every class the run may name are built now, so that a trial's perception time is
     perception (as the knowledge is cached, so is what the robot knows about its classes' shapes)."""
     config = tog_config(setup)
-    needs_checkpoint = config.method != "tag" or config.classes_from != "list" or config.tasks_from != "list"
-    checkpoint = checkpoint_path(config) if needs_checkpoint else None
+    checkpoint = run_checkpoint(config)
     text_cache = Path(config.text_cache).expanduser() if config.text_cache else user_cache_dir() / "text"
     resources = _resources(config.method, checkpoint, text_cache, config.clip_path, config.clip_model)
     if config.rejection == "score":

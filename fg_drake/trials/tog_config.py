@@ -148,6 +148,13 @@ def check_tog_config(config: TogConfig, where: str = "tog") -> None:
         raise FgDrakeError(f"{where}.crop_pixels: must be at least 16, got {config.crop_pixels}")
 
 
+def run_checkpoint(config: TogConfig) -> Path | None:
+    """The checkpoint a run reads: the scorer's, or (TAG drawing its pools from held-out parts) the one whose
+    splits say what was held out; None for TAG on listed classes and tasks."""
+    needs_checkpoint = config.method != "tag" or config.classes_from != "list" or config.tasks_from != "list"
+    return checkpoint_path(config) if needs_checkpoint else None
+
+
 def checkpoint_path(config: TogConfig) -> Path:
     """The checkpoint file: a bare name is looked up in models/checkpoints, a path is taken as it is."""
     from fg_drake.paths import models_dir
