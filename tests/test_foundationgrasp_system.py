@@ -14,7 +14,7 @@ from synthetic_scenes import render, table, wrist_camera
 
 from fg_drake.errors import FgDrakeError
 from fg_drake.grasping.gripper import MAX_OPENING, collision_boxes
-from fg_drake.grasping.sampler import AntipodalSampler
+from fg_drake.grasping.sampler import AntipodalSampler, SamplerConfig
 from fg_drake.knowledge.affordance import AffordanceCheck, AffordanceScorer
 from fg_drake.knowledge.base import KnowledgeBase
 from fg_drake.objects.catalog import generate
@@ -114,9 +114,9 @@ def scene_with_hand():
 
 
 def make_system(scene, config: TogConfig, scorer, sampler=None, gripper_pose: RigidTransform = AWAY,
-                affordance: AffordanceCheck | None = None):
+                affordance: AffordanceCheck | None = None, truth: SceneTruth | None = None):
     camera = Scenario().cameras["wrist"]
-    truth = SceneTruth({1: "mug_0", 2: "bottle_1"}, {"mug_0": "mug", "bottle_1": "bottle"})
+    truth = truth or SceneTruth({1: "mug_0", 2: "bottle_1"}, {"mug_0": "mug", "bottle_1": "bottle"})
     system = FoundationGraspSystem(camera, Scenario().workspace, sampler or AntipodalSampler(), scorer, config, truth,
                                    affordance=affordance or AffordanceCheck(TableAffordance(), 0.0))
     context = system.CreateDefaultContext()
@@ -150,10 +150,34 @@ def test_ranks_grasps_on_the_named_object(scene, segmentation, grounding):
     np.testing.assert_allclose(X_WG.GetAsMatrix4(), ranked.candidates[0].X_WG)
     assert system.GetOutputPort("reject").Eval(context) is False
     assert set(ranked.timings) == set(STAGES) and all(t >= 0 for t in ranked.timings.values())
+    assert not ranked.thin_look  # found at the table clearance
     assert scorer.calls == 1  # three outputs, one computation
     bottle = evaluate(system, context, "Grasp the bottle to pour.")
     assert scorer.calls == 2, bottle.reason  # a new instruction recomputes
     assert np.linalg.norm(bottle.target.centroid[:2] - SCENE[1][1]) < 0.05
+
+
+def test_a_wire_hanger_lying_flat_is_found_by_the_second_look():
+    """A 3.9 mm wire hanger alone on the table: nothing rises 5 mm above it, so only the look at
+    ``thin_clearance`` finds it, and the sampler's low fallback pinches it."""
+    obj = generate("coat hanger", 9)
+    mesh = obj.combined_mesh().copy()
+    mesh.apply_transform(stable_poses(obj)[0][0])
+    mesh.apply_translation([0.56, 0.0, 0.0])
+    view = render([table(), mesh], CAMERA)
+    truth = SceneTruth({1: "coat_hanger_0"}, {"coat_hanger_0": "coat hanger"})
+
+    def look(thin_clearance: float):
+        system, context = make_system(view, TogConfig(grounding="oracle", thin_clearance=thin_clearance),
+                                      HeightScorer(), AntipodalSampler(SamplerConfig(fallback=True)), truth=truth)
+        return evaluate(system, context, "Use the coat hanger to hang.")
+
+    blind = look(0.0)
+    assert blind.reason == "no object segment above the table" and blind.target is None and not blind.thin_look
+    seen = look(TogConfig().thin_clearance)
+    assert seen.thin_look and seen.reason == "" and seen.candidates
+    assert np.all(view.labels[seen.target.pixels[:, 0], seen.target.pixels[:, 1]] == 1)  # the hanger's points
+    assert seen.target.points[:, 2].max() < 0.005  # all of it below the table clearance
 
 
 def test_the_hand_in_view_is_cut_out_before_segmentation(scene, scene_with_hand):

@@ -389,8 +389,36 @@ def test_fallback_gives_the_cup_rim_pinches_and_leaves_found_candidates_alone(cy
     np.testing.assert_array_equal(stack_poses(found[False]), stack_poses(found[True]))
 
 
-def test_fallback_relaxes_rim_pinches_then_the_pad_contact_check() -> None:
-    steps = [(c.rim_pinch, c.pad_contact_check, c.fallback) for c in SamplerConfig(fallback=True).relaxed()]
-    assert steps == [(True, True, False), (True, False, False)]
-    assert [c.pad_contact_check for c in SamplerConfig(fallback=True, rim_pinch=True).relaxed()] == [False]
+def test_fallback_relaxes_rim_pinches_then_the_pad_contact_check_then_goes_low() -> None:
+    low = SamplerConfig().low_clearance
+    steps = [(c.rim_pinch, c.pad_contact_check, c.fallback, c.table_clearance, c.pad_edge_margin)
+             for c in SamplerConfig(fallback=True).relaxed()]
+    assert steps == [(True, True, False, 0.005, 0.004), (True, False, False, 0.005, 0.004),
+                     (True, False, False, low, low)]
+    assert [c.pad_contact_check for c in SamplerConfig(fallback=True, rim_pinch=True).relaxed()] == [False, False]
+    assert len(list(SamplerConfig(fallback=True, low_clearance=0.0).relaxed())) == 2
     assert list(SamplerConfig().relaxed()) == []
+    with pytest.raises(FgDrakeError, match="low_clearance"):
+        SamplerConfig(low_clearance=-0.001)
+
+
+def test_a_wire_lying_flat_gets_only_the_low_fallback_pinches() -> None:
+    """A 4 mm wire on the table reaches 1 mm above the 5 mm table clearance, so no pinch fits until the last
+    fallback lets the hand down to ``low_clearance``; its pinches then stay clear of the table and the view."""
+    cloud, segments = view_of(scenes.lying_handle(0.002, 0.2, (0.0, 0.0), yaw_deg=30.0))
+    wire = segments[1]
+
+    def sample(config: SamplerConfig):
+        return AntipodalSampler(config).sample_all(wire.points, wire.normals, cloud.points, TABLE_Z,
+                                                   np.random.default_rng(0))
+
+    assert sample(SamplerConfig(fallback=True, low_clearance=0.0)) == []
+    config = SamplerConfig(fallback=True)
+    low = sample(config)
+    assert len(low) >= 5
+    lowest = np.array([lowest_corner_z(c) for c in low])
+    assert np.all(lowest >= TABLE_Z + config.low_clearance - 1e-9)
+    assert np.all(lowest < TABLE_Z + config.table_clearance)  # every one needed the low try
+    for c in low:
+        assert c.edge and c.approach @ [0, 0, -1] == pytest.approx(1.0)  # straight down across the wire
+        assert not brute_force_hits(c, cloud.points)

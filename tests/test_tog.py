@@ -50,6 +50,8 @@ KNOWN = KnownConcepts(("mug", "knife", "hammer"), ("pour", "cut", "pound"), (("m
     ({"end_after": "planning"}, "tog.end_after: 'planning'"),
     ({"method": "tag", "reject_fraction": 0.5}, "TAG is task-agnostic"),
     ({"colour_split": True, "segmentation": "oracle"}, "tog.colour_split: .* segmentation is 'oracle'"),
+    ({"thin_clearance": 0.005}, r"tog.thin_clearance: must be in \[0, 0.005\) m"),
+    ({"thin_clearance": -0.001}, "tog.thin_clearance"),
 ])
 def test_bad_tog_sections_are_named(change, message):
     with pytest.raises(FgDrakeError, match=message):

@@ -62,7 +62,9 @@ Steps (all batched in numpy):
    farthest-point subset of ``num_grasps`` (N_g) on grasp centre + scaled approach, best candidate first.
 7. Fallback (``fallback``): when steps 1-6 find nothing, they run again with rim pinches on (a cup, bowl or
    pitcher wider than the stroke has no antipodal pair and no edge to pinch), and if that finds nothing too,
-   with rim pinches and without the pad-contact check. An object that has candidates keeps exactly them.
+   with rim pinches and without the pad-contact check, and last with the hand allowed down to
+   ``low_clearance`` above the table and the contacts that close to the pads' ends (a 3-5 mm wire hanger
+   lying flat reaches only the pads' lowest millimetres). An object that has candidates keeps exactly them.
 """
 
 from collections.abc import Iterator
@@ -125,7 +127,11 @@ class SamplerConfig:
     # outer contact; the ground-truth close then finds the contacts' line outside the friction cone.
     rim_jitter_deg: float = 0.0
     rim_lifts: list[float] = field(default_factory=lambda: [0.01, 0.02])  # m, raised pads also tried (4c)
-    fallback: bool = False  # step 7: on an empty result, retry with rim pinches, then also without 5b
+    fallback: bool = False  # step 7: on an empty result, retry with rim pinches, then also without 5b, then low
+    # Step 7's last try: table_clearance and pad_edge_margin at most this (0: no such try). At 3 mm the
+    # pads held 7 mm scissors by 2 mm and did not lift them (docs/results.md, "Sampler fallback"); at 1.5 mm
+    # two flat wire hangers were lifted ("Thin objects lying flat").
+    low_clearance: float = 0.0015
     approach_checks: list[float] = field(default_factory=lambda: [0.03, 0.06, 0.10])  # m back along -z_G the open hand must be clear
     num_grasps: int = 25  # N_g, the farthest-point subset ``sample`` returns
     max_candidates: int = 1000  # best-scoring collision-free candidates kept before FPS
@@ -152,6 +158,8 @@ class SamplerConfig:
             raise FgDrakeError(f"sampler rim_lifts must each lie in (0, {most:.4f}] m, got {self.rim_lifts}")
         if self.edge_radius <= 0.0:
             raise FgDrakeError(f"sampler edge_radius must be > 0, got {self.edge_radius}")
+        if self.low_clearance < 0.0:
+            raise FgDrakeError(f"sampler low_clearance must be >= 0, got {self.low_clearance}")
 
     def relaxed(self) -> Iterator["SamplerConfig"]:
         """The fallback configurations of step 7, in order, that differ from this one."""
@@ -159,7 +167,12 @@ class SamplerConfig:
             return
         tried = replace(self, fallback=False)
         rims = replace(tried, rim_pinch=True)
-        for relaxed in (rims, replace(rims, pad_contact_check=False)):
+        unchecked = replace(rims, pad_contact_check=False)
+        steps = [rims, unchecked]
+        if self.low_clearance > 0.0:
+            steps.append(replace(unchecked, table_clearance=min(self.table_clearance, self.low_clearance),
+                                 pad_edge_margin=min(self.pad_edge_margin, self.low_clearance)))
+        for relaxed in steps:
             if relaxed != tried:
                 yield relaxed
                 tried = relaxed

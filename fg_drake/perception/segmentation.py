@@ -17,6 +17,8 @@ from scipy.spatial import cKDTree
 from fg_drake.errors import FgDrakeError
 from fg_drake.perception.cloud import Cloud
 
+TABLE_CLEARANCE = 0.005  # m: the plane fit's inlier distance, and what must rise above the plane to be an object
+
 
 @dataclass
 class Segment:
@@ -171,16 +173,18 @@ def join_self_occluded(segments: list[Segment], camera_position: np.ndarray,
 def segment_objects(
     cloud: Cloud,
     camera_position: np.ndarray,
-    table_clearance: float = 0.005,
+    table_clearance: float = TABLE_CLEARANCE,
     eps: float = 0.01,
     min_segment_points: int = 50,
     seed: int = 0,
     join: SelfOcclusionJoin | None = SelfOcclusionJoin(),
+    clearance: float | None = None,
 ) -> tuple[np.ndarray, list[Segment]]:
-    """The table plane and the object segments above it, largest first (geometric segmentation); with ``join``,
+    """The table plane (fit with inliers within ``table_clearance``) and the object segments more than
+    ``clearance`` above it (default ``table_clearance``), largest first (geometric segmentation); with ``join``,
     the parts an object hides from itself are joined to it (``join_self_occluded``)."""
     plane = fit_table_plane(cloud.points, distance_threshold=table_clearance, seed=seed)
-    objects = cloud.select(above_plane(cloud.points, plane, table_clearance))
+    objects = cloud.select(above_plane(cloud.points, plane, table_clearance if clearance is None else clearance))
     labels = cluster(objects.points, eps=eps)
     ids, counts = np.unique(labels[labels >= 0], return_counts=True)
     kept = [i for i, n in sorted(zip(ids, counts), key=lambda item: -item[1]) if n >= min_segment_points]

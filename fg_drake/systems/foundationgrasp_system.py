@@ -35,7 +35,7 @@ from fg_drake.grasping.candidates import GraspCandidate, stack_poses
 from fg_drake.grasping.sampler import AntipodalSampler
 from fg_drake.knowledge.affordance import AffordanceCheck
 from fg_drake.knowledge.templates import parse_instruction
-from fg_drake.perception.cloud import Intrinsics, crop, depth_to_cloud
+from fg_drake.perception.cloud import Cloud, Intrinsics, crop, depth_to_cloud
 from fg_drake.perception.colour_split import split_for_grounding
 from fg_drake.perception.grounding import (
     Grounding,
@@ -104,6 +104,7 @@ class RankedGrasps:
     task: str = ""
     segments: list[Segment] = field(default_factory=list)
     grounding: Grounding | None = None
+    thin_look: bool = False  # the target was found only at ``thin_clearance`` (TogConfig)
     timings: dict[str, float] = field(default_factory=dict)
 
     @property
@@ -187,7 +188,7 @@ class FoundationGraspSystem(LeafSystem):
         def lap(stage: str) -> None:
             nonlocal clock
             now = time.perf_counter()
-            result.timings[stage] = round(now - clock, 4)
+            result.timings[stage] = round(result.timings.get(stage, 0.0) + now - clock, 4)
             clock = now
 
         instruction = self.GetInputPort("instruction").Eval(context)
@@ -216,25 +217,23 @@ class FoundationGraspSystem(LeafSystem):
         label_image = None
         if self._config.segmentation == "oracle" or self._config.grounding == "oracle":
             label_image = image_array(self.GetInputPort("label").Eval(context))
-        if self._config.segmentation == "oracle":
-            objects = self._truth.object_label_image(label_image)
-            found = oracle_segments(cloud, objects, X_WC.translation(), labels=range(len(self._truth.object_classes)))
-            result.segments = sorted(found.values(), key=lambda s: -len(s.points))
-        else:
-            _, result.segments = segment_objects(cloud, X_WC.translation(), seed=rng.integers(1 << 31))
-        lap("segmentation")
-        if not result.segments:
-            result.reason = "no object segment above the table"
-            return result
-
         rgb = image_array(self.GetInputPort("color").Eval(context))
-        if self._config.colour_split:
-            result.segments = self._colour_split(result.segments, rgb, result.class_name)
-        result.grounding = self._ground(result.segments, rgb, label_image, result.class_name)
-        lap("grounding")
+        seed = rng.integers(1 << 31)
+        for clearance in self._clearances():
+            result.segments = self._segments(cloud, X_WC.translation(), label_image, seed, clearance)
+            lap("segmentation")
+            result.grounding = None
+            if result.segments:
+                if self._config.colour_split:
+                    result.segments = self._colour_split(result.segments, rgb, result.class_name)
+                result.grounding = self._ground(result.segments, rgb, label_image, result.class_name)
+                lap("grounding")
+            if result.target is not None:
+                result.thin_look = clearance is not None
+                break
         target = result.target
         if target is None:
-            result.reason = result.grounding.reason
+            result.reason = result.grounding.reason if result.grounding else "no object segment above the table"
             return result
 
         candidates = self._sampler.sample(target.points, target.normals, cloud.points, self._workspace.table_z, rng)
@@ -276,6 +275,23 @@ class FoundationGraspSystem(LeafSystem):
         elif len(result.task_scores) and (best := float(result.task_scores.max())) < self._config.reject_threshold:
             result.reject = True
             result.reason = f"rejected: every score is below {self._config.reject_threshold} (best {best:.2f})"
+
+    def _clearances(self) -> list[float | None]:
+        """Geometric segmentation looks at the table clearance (None), then, if nothing there is the named object,
+        at ``config.thin_clearance`` (objects lying flat that barely rise above the table: a wire hanger)."""
+        if self._config.segmentation == "geometric" and self._config.thin_clearance > 0.0:
+            return [None, self._config.thin_clearance]
+        return [None]
+
+    def _segments(self, cloud: Cloud, eye: np.ndarray, label_image: np.ndarray | None, seed: int,
+                  clearance: float | None) -> list[Segment]:
+        """The object segments, largest first: from the label image (oracle) or the geometric segmenter, keeping
+        the points ``clearance`` above the table plane (None: the plane fit's own inlier distance)."""
+        if self._config.segmentation == "oracle":
+            objects = self._truth.object_label_image(label_image)
+            found = oracle_segments(cloud, objects, eye, labels=range(len(self._truth.object_classes)))
+            return sorted(found.values(), key=lambda s: -len(s.points))
+        return segment_objects(cloud, eye, seed=seed, clearance=clearance)[1]
 
     def _colour_split(self, segments: list[Segment], rgb: np.ndarray, class_name: str) -> list[Segment]:
         """The segments with the one that hides the named object cut out of its neighbours, if one does; as they

@@ -412,7 +412,7 @@ class _Referee:
         self.view = dc.replace(self.view, ranked=ranked)
         record.details.update(views=len(s.views), timings=dict(ranked.timings), candidates=len(ranked.candidates),
                               affordance=ranked.affordance, generic_task=ranked.generic_task,
-                              known_pair=ranked.known_pair)
+                              known_pair=ranked.known_pair, thin_look=ranked.thin_look)
         seconds = sum(ranked.timings.values())
         target = ranked.target
         owner = segment_owner(target, self._labels[-1], truth.label_to_object) if target else None

@@ -57,6 +57,8 @@ class TogConfig:
     ranking: str = "task_x_stability"  # the task score times the sampler's stability score | task: the task
     # score alone (the paper); the score rejection reads the task score either way (TAG ranks by the sampler's)
     segmentation: str = "geometric"  # geometric (table plane + clustering) | oracle (label image)
+    thin_clearance: float = 0.003  # geometric: when no segment 5 mm above the table is the named object, look
+    # again keeping the points this far above it (a 3-5 mm wire hanger lying flat); 0: no second look
     colour_split: bool = False  # geometric segmentation with geometry grounding: a cluster that holds the named
     # object among others is cut along its colours when a part of it looks more like the class than any whole
     # segment does (fg_drake.perception.colour_split; for clutter, where objects touch)
@@ -95,6 +97,7 @@ def check_tog_config(config: TogConfig, where: str = "tog") -> None:
     """Load-time checks the types cannot express (names, ranges, choices); the pools are resolved later."""
     from fg_drake.objects.catalog import class_info
     from fg_drake.perception.grounding import GEOMETRY_SCORES  # imports torch: not at scenario load
+    from fg_drake.perception.segmentation import TABLE_CLEARANCE
     from fg_drake.vocabulary import TASKS
 
     for key, value, choices in (
@@ -144,6 +147,9 @@ def check_tog_config(config: TogConfig, where: str = "tog") -> None:
             raise FgDrakeError(f"{where}.{key}: needs [low, high] with low < high, got {values}")
     if len(config.second_eye) != 3:
         raise FgDrakeError(f"{where}.second_eye: needs 3 numbers (x, y, z), got {config.second_eye}")
+    if not 0.0 <= config.thin_clearance < TABLE_CLEARANCE:
+        raise FgDrakeError(f"{where}.thin_clearance: must be in [0, {TABLE_CLEARANCE}) m (the table clearance), got "
+                           f"{config.thin_clearance}")
     if config.crop_pixels < 16:
         raise FgDrakeError(f"{where}.crop_pixels: must be at least 16, got {config.crop_pixels}")
 
