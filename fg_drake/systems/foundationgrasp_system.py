@@ -53,6 +53,8 @@ from fg_drake.vocabulary import CLASSES, TASKS
 
 STAGES = ("knowledge", "segmentation", "grounding", "sampling", "evaluation")
 MIN_CLOUD_POINTS = 100
+THIN_LOOK_EPS = 0.02  # m, clustering radius of the second look: a 3 mm wire seen 3 mm up breaks into pieces
+# up to ~2 cm apart (at the first look's 1 cm, a held-out class hanger stayed six pieces, none like a hanger)
 
 
 class GraspScorer(Protocol):
@@ -278,7 +280,8 @@ class FoundationGraspSystem(LeafSystem):
 
     def _clearances(self) -> list[float | None]:
         """Geometric segmentation looks at the table clearance (None), then, if nothing there is the named object,
-        at ``config.thin_clearance`` (objects lying flat that barely rise above the table: a wire hanger)."""
+        at ``config.thin_clearance`` and ``THIN_LOOK_EPS`` (objects lying flat that barely rise above the table:
+        a wire hanger)."""
         if self._config.segmentation == "geometric" and self._config.thin_clearance > 0.0:
             return [None, self._config.thin_clearance]
         return [None]
@@ -291,7 +294,9 @@ class FoundationGraspSystem(LeafSystem):
             objects = self._truth.object_label_image(label_image)
             found = oracle_segments(cloud, objects, eye, labels=range(len(self._truth.object_classes)))
             return sorted(found.values(), key=lambda s: -len(s.points))
-        return segment_objects(cloud, eye, seed=seed, clearance=clearance)[1]
+        if clearance is None:
+            return segment_objects(cloud, eye, seed=seed)[1]
+        return segment_objects(cloud, eye, seed=seed, clearance=clearance, eps=THIN_LOOK_EPS)[1]
 
     def _colour_split(self, segments: list[Segment], rgb: np.ndarray, class_name: str) -> list[Segment]:
         """The segments with the one that hides the named object cut out of its neighbours, if one does; as they
