@@ -1,5 +1,6 @@
 """Records survive a killed run: a torn last line is dropped, finished trials are neither lost nor repeated."""
 
+import argparse
 import json
 
 import pytest
@@ -8,6 +9,7 @@ from fg_drake.cli import main
 from fg_drake.errors import FgDrakeError
 from fg_drake.paths import scenarios_dir
 from fg_drake.scenario import Scenario
+from fg_drake.trials.cli import parse_trial_ids
 from fg_drake.trials.records import StageOutcome, TrialRecord, append_record, read_records
 from fg_drake.trials.runner import _resume, check_same_scenario, input_fingerprints
 from fg_drake.trials.tog_config import TogConfig
@@ -43,6 +45,30 @@ def test_rerun_resumes_without_repeating(tmp_path):
     assert sorted(json.loads(line)["trial"] for line in lines) == [0, 1]
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["settings"]["task_agnostic"]["trials"] == 2
+
+
+def test_only_runs_the_named_trials_as_the_whole_run_draws_them(tmp_path, capsys):
+    scenario = str(scenarios_dir() / "quickstart.yaml")
+    assert main(["run", scenario, "--trials", "2", "--out", str(tmp_path / "whole")]) == 0
+    assert main(["run", scenario, "--trials", "2", "--only", "1", "--out", str(tmp_path / "one")]) == 0
+    whole, one = (read_records(tmp_path / name / "trials.jsonl") for name in ("whole", "one"))
+    assert [r.trial for r in one] == [1]
+    same = lambda r: (r.object_class, r.object_instance, r.chosen_grasp, {k: (v.passed, v.reason) for k, v in r.stages.items()})
+    assert same(one[0]) == same(whole[1])
+    assert main(["run", scenario, "--trials", "2", "--only", "1,2", "--out", str(tmp_path / "beyond")]) == 2
+    assert "--only: trial 2 is not below the trial count 2" in capsys.readouterr().err
+    assert not (tmp_path / "beyond" / "trials.jsonl").exists()
+
+
+@pytest.mark.parametrize("text,ids", [("3", [3]), ("5,1,1", [1, 5]), ("2-4,9", [2, 3, 4, 9])])
+def test_trial_ids_parse(text, ids):
+    assert parse_trial_ids(text) == ids
+
+
+@pytest.mark.parametrize("text", ["", "a", "4-2", "1,,2", "-3"])
+def test_bad_trial_ids_are_named(text):
+    with pytest.raises(argparse.ArgumentTypeError, match=f"in '{text}'"):
+        parse_trial_ids(text)
 
 
 def test_a_folder_resumes_only_the_scenario_its_trials_ran(tmp_path, capsys):

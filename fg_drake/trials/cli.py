@@ -15,6 +15,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--trials", type=int, help="number of trials (overrides trials.count)")
     parser.add_argument("--seed", type=int, help="random seed (overrides random_seed)")
     parser.add_argument("--out", type=Path, help="output folder (overrides trials.output_dir)")
+    parser.add_argument("--only", type=parse_trial_ids, metavar="IDS", help="run only these trials (e.g. 3,18,40-45), "
+                        "each drawn exactly as in the whole run: rerun a run's failures after a change and compare "
+                        "them with `fg-drake compare`; each must be below the trial count")
     parser.add_argument("--trials-per-process", type=int, help="trials a process runs before a fresh one replaces "
                         "it; 0 runs all in one (overrides trials.trials_per_process)")
     parser.add_argument("--method", choices=METHODS, help="TOG scenarios: score with this method instead "
@@ -68,8 +71,19 @@ def _run(args: argparse.Namespace) -> int:
     if args.meshcat:
         meshcat = start_meshcat()
         print(f"meshcat: {meshcat.web_url()}")
-    run_trials(scenario, out_dir, meshcat, workers=args.workers, ray_address=args.ray_address)
+    run_trials(scenario, out_dir, meshcat, workers=args.workers, ray_address=args.ray_address, only=args.only)
     return 0
+
+
+def parse_trial_ids(text: str) -> list[int]:
+    """``3,18,40-45`` as sorted unique trial indices; a malformed item is an error naming it."""
+    ids = set()
+    for item in text.split(","):
+        low, dash, high = item.strip().partition("-")
+        if not low.isdigit() or (dash and not high.isdigit()) or (dash and int(high) < int(low)):
+            raise argparse.ArgumentTypeError(f"'{item}' is not a trial index or a range LOW-HIGH (in '{text}')")
+        ids.update(range(int(low), int(high if dash else low) + 1))
+    return sorted(ids)
 
 
 def parse_settings(settings: list[str]) -> dict:

@@ -133,8 +133,10 @@ def run_trials(
     console: Console | None = None,
     workers: int = 1,
     ray_address: str | None = None,
+    only: list[int] | None = None,
 ) -> dict:
-    """Run trials 0..count-1 that are not yet in ``out_dir``/trials.jsonl; return the summary.
+    """Run trials 0..count-1 (or those of ``only``) that are not yet in ``out_dir``/trials.jsonl; return the
+    summary. Trial i draws its scene from (seed, i) alone, so a subset runs exactly as in the whole run.
 
     With ``workers`` > 1 or a ``ray_address`` the trials run on Ray. Every worker process, local or on Ray, runs
     at most ``trials.trials_per_process`` trials (see fg_drake.trials.recycled).
@@ -144,12 +146,17 @@ def run_trials(
     distributed = workers > 1 or ray_address is not None
     if distributed and meshcat is not None:
         raise FgDrakeError("--meshcat shows one local simulation; it cannot be combined with --workers or --ray-address")
+    wanted = range(scenario.trials.count) if only is None else only
+    beyond = [i for i in wanted if i >= scenario.trials.count]
+    if beyond:
+        raise FgDrakeError(f"--only: trial {beyond[0]} is not below the trial count {scenario.trials.count} "
+                           "(trials.count, --trials)")
     out_dir.mkdir(parents=True, exist_ok=True)
     records_path = out_dir / RECORDS_FILE
     records = _resume(records_path)
     check_same_scenario(out_dir, scenario, finished=bool(records))
     done = {r.trial for r in records}
-    todo = [i for i in range(scenario.trials.count) if i not in done]
+    todo = [i for i in wanted if i not in done]
     if done:
         console.print(f"resuming: {len(done)} trials already in {records_path}, {len(todo)} to run")
     cache_dir = out_dir / "cache"
