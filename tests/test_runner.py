@@ -53,8 +53,10 @@ def test_only_runs_the_named_trials_as_the_whole_run_draws_them(tmp_path, capsys
     assert main(["run", scenario, "--trials", "2", "--only", "1", "--out", str(tmp_path / "one")]) == 0
     whole, one = (read_records(tmp_path / name / "trials.jsonl") for name in ("whole", "one"))
     assert [r.trial for r in one] == [1]
-    same = lambda r: (r.object_class, r.object_instance, r.chosen_grasp, {k: (v.passed, v.reason) for k, v in r.stages.items()})
-    assert same(one[0]) == same(whole[1])
+    def outcome(r: TrialRecord) -> tuple:
+        return r.object_class, r.object_instance, r.chosen_grasp, {k: (v.passed, v.reason) for k, v in r.stages.items()}
+
+    assert outcome(one[0]) == outcome(whole[1])
     assert main(["run", scenario, "--trials", "2", "--only", "1,2", "--out", str(tmp_path / "beyond")]) == 2
     assert "--only: trial 2 is not below the trial count 2" in capsys.readouterr().err
     assert not (tmp_path / "beyond" / "trials.jsonl").exists()
