@@ -389,29 +389,6 @@ def test_fallback_gives_the_cup_rim_pinches_and_leaves_found_candidates_alone(cy
     np.testing.assert_array_equal(stack_poses(found[False]), stack_poses(found[True]))
 
 
-def test_a_sparse_result_falls_back_too_and_keeps_what_it_found(cylinder_scene) -> None:
-    """``fallback_below``: a result with fewer candidates than that runs step 7 as well, and the relaxed steps'
-    candidates join the ones found first, which stay exactly as found; the joined list is ranked by score."""
-    cloud, segment = cylinder_scene
-
-    def sample(**kwargs) -> list[GraspCandidate]:
-        return AntipodalSampler(SamplerConfig(fallback=True, **kwargs)).sample_all(
-            segment.points, segment.normals, cloud.points, TABLE_Z, np.random.default_rng(3)
-        )
-
-    found = sample()
-    joined = sample(fallback_below=len(found) + 1)
-    assert len(joined) > len(found)
-    scores = [c.score for c in joined]
-    assert scores == sorted(scores, reverse=True)
-    poses = stack_poses(joined).reshape(len(joined), -1)
-    for candidate in found:
-        assert np.any(np.all(np.isclose(poses, candidate.X_WG.reshape(-1)), axis=1))
-    np.testing.assert_array_equal(stack_poses(sample(fallback_below=len(found))), stack_poses(found))
-    with pytest.raises(FgDrakeError, match="fallback_below"):
-        SamplerConfig(fallback_below=0)
-
-
 def test_fallback_relaxes_rim_pinches_then_the_pad_contact_check_then_goes_low() -> None:
     low = SamplerConfig().low_clearance
     steps = [(c.rim_pinch, c.pad_contact_check, c.fallback, c.table_clearance, c.pad_edge_margin)

@@ -64,9 +64,7 @@ Steps (all batched in numpy):
    pitcher wider than the stroke has no antipodal pair and no edge to pinch), and if that finds nothing too,
    with rim pinches and without the pad-contact check, and last with the hand allowed down to
    ``low_clearance`` above the table and the contacts that close to the pads' ends (a 3-5 mm wire hanger
-   lying flat reaches only the pads' lowest millimetres). ``fallback_below`` > 1 runs these steps also on a
-   sparse result, each step's candidates joining those found before it. An object with at least
-   ``fallback_below`` candidates keeps exactly them.
+   lying flat reaches only the pads' lowest millimetres). An object that has candidates keeps exactly them.
 """
 
 from collections.abc import Iterator
@@ -130,10 +128,6 @@ class SamplerConfig:
     rim_jitter_deg: float = 0.0
     rim_lifts: list[float] = field(default_factory=lambda: [0.01, 0.02])  # m, raised pads also tried (4c)
     fallback: bool = False  # step 7: on an empty result, retry with rim pinches, then also without 5b, then low
-    # Step 7 runs while fewer than this many candidates were found, keeping every step's candidates (1: only
-    # on an empty result). A saucepot lying on its side had one candidate, on its body, and no rim pinch of
-    # its upright handle loop; docs/results.md, "A sparse result falls back too".
-    fallback_below: int = 1
     # Step 7's last try: table_clearance and pad_edge_margin at most this (0: no such try). At 3 mm the
     # pads held 7 mm scissors by 2 mm and did not lift them (docs/results.md, "Sampler fallback"); at 1.5 mm
     # two flat wire hangers were lifted ("Thin objects lying flat").
@@ -155,9 +149,8 @@ class SamplerConfig:
         weights = self.weight_antipodal + self.weight_centring + self.weight_top
         if not np.isclose(weights, 1.0):
             raise FgDrakeError(f"sampler score weights must sum to 1, got {weights}")
-        if min(self.num_seeds, self.num_approaches, self.num_grasps, self.max_rounds, self.fallback_below) < 1:
-            raise FgDrakeError("sampler num_seeds, num_approaches, num_grasps, max_rounds and fallback_below must "
-                               "be >= 1")
+        if min(self.num_seeds, self.num_approaches, self.num_grasps, self.max_rounds) < 1:
+            raise FgDrakeError("sampler num_seeds, num_approaches, num_grasps and max_rounds must be >= 1")
         if not 0.0 <= self.edge_normal_deg <= 90.0:
             raise FgDrakeError(f"sampler edge_normal_deg must lie in [0, 90], got {self.edge_normal_deg}")
         most = gripper.PAD_LENGTH - 2 * self.pad_edge_margin
@@ -263,15 +256,15 @@ class AntipodalSampler:
         table_z: float,
         rng: np.random.Generator,
     ) -> list[GraspCandidate]:
-        """Every collision-free candidate (at most ``max_candidates``, the best), sorted by score; while fewer
-        than ``fallback_below`` were found, those of the next fallback configuration (step 7) join them."""
+        """Every collision-free candidate (at most ``max_candidates``, the best), sorted by score; on an
+        empty result, those of the first fallback configuration (step 7) that finds any."""
         candidates = self._candidates(segment_points, segment_normals, scene_points, table_z, rng)
         for relaxed in self.config.relaxed():
-            if len(candidates) >= self.config.fallback_below:
+            if candidates:
                 break
-            candidates = candidates + AntipodalSampler(relaxed)._candidates(
-                segment_points, segment_normals, scene_points, table_z, rng)
-        return sorted(candidates, key=lambda c: -c.score)[: self.config.max_candidates]
+            candidates = AntipodalSampler(relaxed)._candidates(segment_points, segment_normals, scene_points,
+                                                               table_z, rng)
+        return candidates
 
     def _candidates(self, segment_points: np.ndarray, segment_normals: np.ndarray, scene_points: np.ndarray,
                     table_z: float, rng: np.random.Generator) -> list[GraspCandidate]:
