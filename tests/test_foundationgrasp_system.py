@@ -57,7 +57,7 @@ class HeightScorer:
     def __init__(self, offset: float = 0.0) -> None:
         self.calls, self.offset = 0, offset
 
-    def score(self, points_O, rgb, X_OG, class_name, task, instruction, sampler_scores=None, colours=None, draws=1):
+    def score(self, points_O, rgb, X_OG, class_name, task, instruction, sampler_scores=None, colours=None):
         self.calls += 1
         side = TogConfig().crop_pixels
         assert rgb.shape == (side, side, 3) and points_O.shape[1] == 3

@@ -52,7 +52,6 @@ KNOWN = KnownConcepts(("mug", "knife", "hammer"), ("pour", "cut", "pound"), (("m
     ({"colour_split": True, "segmentation": "oracle"}, "tog.colour_split: .* segmentation is 'oracle'"),
     ({"thin_clearance": 0.005}, r"tog.thin_clearance: must be in \[0, 0.005\) m"),
     ({"thin_clearance": -0.001}, "tog.thin_clearance"),
-    ({"score_draws": 0}, "tog.score_draws: must be at least 1, got 0"),
 ])
 def test_bad_tog_sections_are_named(change, message):
     with pytest.raises(FgDrakeError, match=message):

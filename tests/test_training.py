@@ -443,9 +443,3 @@ def test_robot_time_scorer_scores_candidates(dataset, features, tmp_path):
     np.testing.assert_allclose(scorer.score(*args), scores)
     with pytest.raises(FgDrakeError, match="cloud"):
         scorer.score(np.zeros((0, 3)), *args[1:])
-    # Averaged draws: the mean of the scorers seeded 0, 1, 2, whose point samples differ.
-    seeded = [TaskGraspScorer(result.best, features, FixedKnowledge(), seed=seed).score(*args) for seed in range(3)]
-    assert not np.allclose(seeded[0], seeded[1])
-    np.testing.assert_allclose(scorer.score(*args, draws=3), np.mean(seeded, axis=0), rtol=1e-6)
-    with pytest.raises(FgDrakeError, match="at least one draw"):
-        scorer.score(*args, draws=0)

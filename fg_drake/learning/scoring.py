@@ -35,7 +35,7 @@ class TaskGraspScorer:
         self.features, self.knowledge, self.seed = features, knowledge, seed
         self.collator = Collator(features, KnownConcepts.from_dict(meta["known"]), self.model.config, images)
 
-    def _texts(self, class_name: str, task: str, instruction: str, seed: int) -> dict[str, str]:
+    def _texts(self, class_name: str, task: str, instruction: str) -> dict[str, str]:
         lengths = self.model.config.text_lengths
         texts = {"instruction": instruction}
         for key, kind, name, knowledge_kind, length, pooled in (
@@ -44,7 +44,7 @@ class TaskGraspScorer:
             ("object_geometric", "class", class_name, "geometric", lengths["geometric"], True),
             ("task_geometric", "task", task, "geometric", lengths["geometric"], True),
         ):
-            texts[key] = self.knowledge.paragraphs(name, kind, knowledge_kind, 1, seed)[0]
+            texts[key] = self.knowledge.paragraphs(name, kind, knowledge_kind, 1, self.seed)[0]
             self.features.add([texts[key]], length, pooled=pooled)
         self.features.add([instruction], lengths["instruction"])
         self.features.add([class_name, task], NAME_LENGTH, pooled=True)
@@ -53,30 +53,28 @@ class TaskGraspScorer:
     @torch.inference_mode()
     def score(self, points_O: np.ndarray, rgb: np.ndarray, X_OG: np.ndarray, class_name: str, task: str,
               instruction: str, sampler_scores: np.ndarray | None = None,
-              colours: np.ndarray | None = None, draws: int = 1) -> np.ndarray:
+              colours: np.ndarray | None = None) -> np.ndarray:
         """Scores [G] of grasps X_OG [G, 4, 4] on the cloud points_O [N, 3] (m) with the crop rgb [H, W, 3];
         ``sampler_scores`` [G], the candidates' stability scores, are needed by a ``stability_prior`` model,
-        and ``colours`` [N, 3] uint8, the points' colours, by a ``point_colour`` one. With ``draws`` > 1 the
-        score is the mean over that many draws of the point sample and of the knowledge answers (seeds
-        ``seed`` to ``seed + draws - 1``): one draw's answer or sample can sway a ranking on its own."""
+        and ``colours`` [N, 3] uint8, the points' colours, by a ``point_colour`` one."""
         points_O = np.asarray(points_O, dtype=np.float32)
         if points_O.ndim != 2 or points_O.shape[1] != 3 or len(points_O) == 0:
             raise FgDrakeError(f"object cloud must be a non-empty [N, 3] array, got shape {points_O.shape}")
         if len(X_OG) == 0:
             return np.zeros(0)
-        if draws < 1:
-            raise FgDrakeError(f"the scorer needs at least one draw, got {draws}")
         if self.model.config.point_colour:
             points_O = with_colours(points_O, colours, "the object cloud given to the scorer")
-        image = np.ascontiguousarray(np.asarray(rgb, dtype=np.uint8).transpose(2, 0, 1))
+        points = resample(points_O, self.model.config.num_points, np.random.default_rng(self.seed))
+        item = {
+            "points": points[:, :3],
+            "colours": points[:, 3:],
+            "image": np.ascontiguousarray(np.asarray(rgb, dtype=np.uint8).transpose(2, 0, 1)),
+            "class_name": class_name,
+            "task": task,
+            **self._texts(class_name, task, instruction),
+        }
+        encoding = self.model.encode_object(self.collator.objects([item]).to(self.device))
         grasps = torch.from_numpy(np.asarray(X_OG, dtype=np.float32))[None].to(self.device)
         stability = None if sampler_scores is None else torch.as_tensor(
             np.asarray(sampler_scores, dtype=np.float32))[None].to(self.device)
-        scores = []
-        for seed in range(self.seed, self.seed + draws):
-            points = resample(points_O, self.model.config.num_points, np.random.default_rng(seed))
-            item = {"points": points[:, :3], "colours": points[:, 3:], "image": image, "class_name": class_name,
-                    "task": task, **self._texts(class_name, task, instruction, seed)}
-            encoding = self.model.encode_object(self.collator.objects([item]).to(self.device))
-            scores.append(torch.sigmoid(self.model.score_grasps(encoding, grasps, stability))[0].cpu().numpy())
-        return np.mean(scores, axis=0)
+        return torch.sigmoid(self.model.score_grasps(encoding, grasps, stability))[0].cpu().numpy()

@@ -64,7 +64,7 @@ class GraspScorer(Protocol):
 
     def score(self, points_O: np.ndarray, rgb: np.ndarray, X_OG: np.ndarray, class_name: str, task: str,
               instruction: str, sampler_scores: np.ndarray | None = None,
-              colours: np.ndarray | None = None, draws: int = 1) -> np.ndarray: ...
+              colours: np.ndarray | None = None) -> np.ndarray: ...
 
 
 @dataclass
@@ -255,7 +255,7 @@ class FoundationGraspSystem(LeafSystem):
             colours = np.asarray(rgb)[target.pixels[:, 0], target.pixels[:, 1], :3]
             task_scores = np.asarray(self._scorer.score(
                 target.points - p_WO, square_crop(rgb, target, self._config.crop_pixels), X_OG, result.class_name,
-                result.task, instruction, stability, colours, self._config.score_draws), dtype=float)
+                result.task, instruction, stability, colours), dtype=float)
             scores = ranking_scores(self._config.ranking, task_scores, stability)
         order = np.argsort(-scores, kind="stable")
         result.candidates = [candidates[i] for i in order]

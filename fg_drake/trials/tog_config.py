@@ -75,9 +75,6 @@ class TogConfig:
     area_y: list[float] = dc.field(default_factory=lambda: [-0.22, 0.22])
     second_view: bool = False  # look again from ``second_eye`` when the first view finds no target grasp
     second_eye: list[float] = dc.field(default_factory=lambda: [0.32, 0.22, 0.52])
-    # The task score is the mean over this many draws of the point sample and the knowledge answers
-    # (fg_drake.learning.scoring; docs/results.md, "Scores averaged over draws")
-    score_draws: int = 1
     crop_pixels: int = 64  # side of the square colour crop the evaluator sees: the size its checkpoint trained on
     end_after: str = "action"  # action: the whole trial | perception: end it once perception is scored (no
     # planning or physics after it: a quarter of the trial time, to compare rankings on more trials)
@@ -153,8 +150,6 @@ def check_tog_config(config: TogConfig, where: str = "tog") -> None:
     if not 0.0 <= config.thin_clearance < TABLE_CLEARANCE:
         raise FgDrakeError(f"{where}.thin_clearance: must be in [0, {TABLE_CLEARANCE}) m (the table clearance), got "
                            f"{config.thin_clearance}")
-    if config.score_draws < 1:
-        raise FgDrakeError(f"{where}.score_draws: must be at least 1, got {config.score_draws}")
     if config.crop_pixels < 16:
         raise FgDrakeError(f"{where}.crop_pixels: must be at least 16, got {config.crop_pixels}")
 
