@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from collections import OrderedDict
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 import open3d as o3d
@@ -105,9 +106,17 @@ def _o3d_scene(meshes: list[trimesh.Trimesh]) -> tuple[o3d.t.geometry.Raycasting
 
 def _box_grid(box: gripper.Box, shrink: float) -> np.ndarray:
     """BOX_SAMPLES^3 points spanning a box (shrunk by ``shrink``), in G."""
-    half = np.maximum(box.size / 2 - shrink, 0.0)
+    return _centred_grid(tuple(box.size), shrink) + box.center
+
+
+@lru_cache(maxsize=32)
+def _centred_grid(size: tuple[float, float, float], shrink: float) -> np.ndarray:
+    """The grid of ``_box_grid`` about the box's centre: the hand's few box sizes repeat over every grasp."""
+    half = np.maximum(np.asarray(size) / 2 - shrink, 0.0)
     axes = [np.linspace(-h, h, BOX_SAMPLES) for h in half]
-    return np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3) + box.center
+    grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+    grid.flags.writeable = False
+    return grid
 
 
 def _ray_rows(extent: float) -> np.ndarray:
@@ -118,10 +127,18 @@ def _ray_rows(extent: float) -> np.ndarray:
 
 def _pad_ray_origins(width: float) -> tuple[np.ndarray, np.ndarray]:
     """Ray origins on the inner faces of the +x and -x pads, in G."""
-    y, z = _ray_rows(gripper.PAD_WIDTH), _ray_rows(gripper.PAD_LENGTH)
-    yy, zz = (a.ravel() for a in np.meshgrid(y, z, indexing="ij"))
+    yy, zz = _pad_face_grid()
     face = np.column_stack([np.full_like(yy, width / 2), yy, zz])
     return face, face * np.array([-1.0, 1.0, 1.0])
+
+
+@lru_cache(maxsize=1)
+def _pad_face_grid() -> tuple[np.ndarray, np.ndarray]:
+    """The rays' (y, z) on a pad's face, the same for every grasp."""
+    y, z = _ray_rows(gripper.PAD_WIDTH), _ray_rows(gripper.PAD_LENGTH)
+    yy, zz = (a.ravel() for a in np.meshgrid(y, z, indexing="ij"))
+    yy.flags.writeable = zz.flags.writeable = False
+    return yy, zz
 
 
 def _angle(u: np.ndarray, v: np.ndarray) -> float:
@@ -151,16 +168,27 @@ class GraspLabeler:
             inside |= scene.compute_occupancy(points).numpy().astype(bool)
         return inside
 
-    def _surface_in(self, X_OG: np.ndarray, box: gripper.Box) -> bool:
-        """Whether object surface samples lie inside a hand box (shrunk by COLLISION_MARGIN) given in G."""
-        p_GS = (self._surface - X_OG[:3, 3]) @ X_OG[:3, :3]
-        return bool(np.any(np.all(np.abs(p_GS - box.center) < box.size / 2 - COLLISION_MARGIN, axis=1)))
+    def _surface_G(self, X_OG: np.ndarray) -> np.ndarray:
+        """The object's surface samples in G as rows x, y, z (3, N), computed once per grasp for all of its box
+        tests: testing contiguous rows is about 7 times faster than testing (N, 3) points."""
+        return np.ascontiguousarray(((self._surface - X_OG[:3, 3]) @ X_OG[:3, :3]).T)
 
-    def _collision(self, X_OG: np.ndarray, width: float, table: TablePlane | None) -> str | None:
+    @staticmethod
+    def _surface_in(p_GS: np.ndarray, box: gripper.Box) -> bool:
+        """Whether surface samples p_GS (3, N; in G) lie inside a hand box (shrunk by COLLISION_MARGIN) given
+        in G."""
+        half = box.size / 2 - COLLISION_MARGIN
+        inside = np.abs(p_GS[0] - box.center[0]) < half[0]
+        for axis in (1, 2):
+            inside &= np.abs(p_GS[axis] - box.center[axis]) < half[axis]
+        return bool(inside.any())
+
+    def _collision(self, X_OG: np.ndarray, p_GS: np.ndarray, width: float, table: TablePlane | None
+                   ) -> str | None:
         """Which hand box, if any, hits the object or the table before closing."""
         boxes = gripper.collision_boxes(width)
         for name, box in zip(_HAND_BOX_NAMES, boxes):
-            if self._surface_in(X_OG, box):
+            if self._surface_in(p_GS, box):
                 return f"{name} collides with the object"
         grids = [_box_grid(box, COLLISION_MARGIN) for box in boxes]
         p_OB = np.concatenate(grids) @ X_OG[:3, :3].T + X_OG[:3, 3]
@@ -184,7 +212,8 @@ class GraspLabeler:
             raise FgDrakeError(f"grasp width {width:.4f} m outside (0, {gripper.MAX_OPENING}] m")
         none = frozenset()
         empty = np.zeros((0, 3))
-        collision = self._collision(X_OG, width, table)
+        p_GS = self._surface_G(X_OG)
+        collision = self._collision(X_OG, p_GS, width, table)
         if collision is not None:
             return GraspContact(False, collision, none, 0.0, empty)
 
@@ -223,7 +252,7 @@ class GraspLabeler:
         fingers = gripper.collision_boxes(width)[1:3]
         for finger, sign, d, label in zip(fingers, (1.0, -1.0), travel, ("+x", "-x")):
             moved = gripper.Box(finger.center - np.array([sign * d, 0.0, 0.0]), finger.size)
-            if self._surface_in(X_OG, moved):
+            if self._surface_in(p_GS, moved):
                 reason = f"finger {label} hits the object before its pad does"
                 return GraspContact(False, reason, touched, closed, contacts_O)
         # The +x pad pushes along -x_G, so the surface it presses must face +x_G (and the -x one, -x_G).
