@@ -54,9 +54,14 @@ def test_geometry_picks_the_named_class_among_distractors(target):
 
 def test_contrast_finds_a_half_hidden_object_that_another_class_explains_less_well():
     """Most of a hair spray lying down is hidden: what is left is about as far from a hair spray's prototypes as a
-    saltshaker is, but a saltshaker is far closer to its own class's. The distance alone takes the saltshaker."""
+    saltshaker is, but a saltshaker is far closer to its own class's. The distance alone takes the saltshaker.
+
+    The hidden part is cut along the spray's own long axis: its five resting poses are equally likely, so which
+    way it lies along the table depends on the machine's rounding."""
     spray = seen_from_above("hair spray", 9, (0.5, 0.0))
-    seen = spray.points[:, 0] < np.quantile(spray.points[:, 0], 0.4)
+    xy = spray.points[:, :2] - spray.points[:, :2].mean(axis=0)
+    along = xy @ np.linalg.svd(xy, full_matrices=False)[2][0]
+    seen = along < np.quantile(along, 0.2)
     segments = [Segment(0, spray.points[seen], spray.normals[seen], spray.pixels[seen]),
                 seen_from_above("saltshaker", 9, (0.7, 0.0))]
     assert ground_by_geometry(segments, "hair spray", 0.0, 3.0, score="distance").index == 1
