@@ -234,3 +234,22 @@ def test_stable_poses_are_computed_once_per_mesh_and_survive_a_torn_cache_file(c
     np.testing.assert_allclose(np.array([X for X, _ in again]), np.array([X for X, _ in first]))
     stored.write_bytes(stored.read_bytes()[:40])  # a write cut short
     assert [p for _, p in module.stable_poses(cup)] == [p for _, p in first]
+
+
+def test_the_order_of_resting_poses_does_not_depend_on_the_last_bits_of_their_probabilities():
+    """A symmetric object's mirror poses tie in probability up to the last bits, which differ between machines;
+    the trials draw poses by index, so their order must come out the same for any such bits and any input order."""
+    from fg_drake.objects import stable_poses as module
+
+    obj = pytest.importorskip("fg_drake.objects.catalog").generate("basting brush", 8)
+    transforms, probabilities = module._drop_poses(obj.combined_mesh(), 0)
+    transforms, probabilities = np.asarray(transforms).reshape(-1, 4, 4), np.asarray(probabilities)
+    top = np.sort(probabilities)[::-1]
+    assert abs(top[0] - top[1]) < 1e-9  # its two likeliest poses are mirror images
+    order = module.canonical_order(transforms, probabilities)
+    assert [probabilities[i] for i in order] == pytest.approx(top, abs=1e-6)
+    rng = np.random.default_rng(0)
+    for _ in range(5):
+        perm = rng.permutation(len(probabilities))
+        noisy = probabilities[perm] * (1.0 + rng.uniform(-1e-12, 1e-12, len(perm)))
+        assert [perm[i] for i in module.canonical_order(transforms[perm], noisy)] == order

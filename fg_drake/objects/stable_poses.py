@@ -12,6 +12,9 @@ import trimesh
 from fg_drake.objects.model import AnnotatedObject
 from fg_drake.paths import user_cache_dir
 
+PROBABILITY_TIE = 1e-6  # drop probabilities this close are one tie (mirror poses differ by under 1e-9)
+DOWN_DECIMALS = 3  # rounding of the down direction that orders tied poses (theirs differ by >= 0.016 in the catalog)
+
 
 def stable_poses(obj: AnnotatedObject, n_max: int = 5, seed: int = 0) -> list[tuple[np.ndarray, float]]:
     """Up to ``n_max`` poses X_TO (4x4) that rest the object on the table plane z_T = 0, most probable first.
@@ -24,11 +27,31 @@ def stable_poses(obj: AnnotatedObject, n_max: int = 5, seed: int = 0) -> list[tu
         raise ValueError(f"n_max must be positive, got {n_max}")
     mesh = obj.combined_mesh()
     transforms, probabilities = _drop_poses(mesh, seed)
-    order = np.argsort(-np.asarray(probabilities), kind="stable")[:n_max]
+    order = canonical_order(transforms, probabilities)[:n_max]
     if len(order) == 0:  # degenerate hull (no facet to rest on): keep the canonical pose
         return [(_resting(mesh, np.eye(4)), 1.0)]
     total = float(np.sum(np.asarray(probabilities)[order]))
     return [(_resting(mesh, transforms[i]), float(probabilities[i]) / total) for i in order]
+
+
+def canonical_order(transforms: np.ndarray, probabilities: np.ndarray) -> list[int]:
+    """Pose indices, most probable first, in an order that does not depend on the machine.
+
+    A symmetric object's mirror poses have the same drop probability up to the last bits (about half the catalog
+    instances have such ties, most of them differing by under 1e-9), and which bits those are depends on the
+    machine's floating point. Sorting on them made the poses' order, and with it the trials' draws and
+    ``n_max``'s cut, machine-dependent. Probabilities within ``PROBABILITY_TIE`` of the tie's largest count as
+    equal, and tied poses are ordered by the direction that points down in the object's frame, rounded.
+    """
+    probabilities = np.asarray(probabilities, dtype=float)
+    by_probability = np.argsort(-probabilities, kind="stable")
+    groups, rank, leader = np.empty(len(probabilities), dtype=int), -1, np.inf
+    for i in by_probability:
+        if leader - probabilities[i] > PROBABILITY_TIE:
+            rank, leader = rank + 1, probabilities[i]
+        groups[i] = rank
+    down = np.round(-np.asarray(transforms, dtype=float).reshape(-1, 4, 4)[:, 2, :3], DOWN_DECIMALS)
+    return sorted(range(len(probabilities)), key=lambda i: (groups[i], *down[i]))
 
 
 def _resting(mesh: trimesh.Trimesh, X_TO: np.ndarray) -> np.ndarray:
