@@ -11,7 +11,7 @@ from fg_drake.errors import FgDrakeError
 from fg_drake.grasping.candidates import GraspCandidate
 from fg_drake.trials.plots import plot_tally
 from fg_drake.trials.records import StageOutcome, TrialRecord
-from fg_drake.trials.tally import tally
+from fg_drake.trials.tally import success_interval, tally
 from fg_drake.viz.grasp_grid import ObjectGrasps, plot_dataset_grasps, plot_top_grasps, shard_grasps
 
 
@@ -39,6 +39,18 @@ def test_plot_tally_writes_bars_per_setting(tmp_path):
     path = plot_tally(summary, tmp_path / "out" / "summary.png", title="test run")
     image = _not_blank(path)
     assert image.shape[1] > image.shape[0]  # a wide bar chart, five groups
+
+
+def test_the_success_rate_comes_with_its_wilson_interval():
+    """100 trials at 60 % leave about 10 points either way: two runs a few successes apart are not told apart."""
+    low, high = success_interval(60, 100)
+    assert low == pytest.approx(0.502, abs=1e-3) and high == pytest.approx(0.691, abs=1e-3)
+    assert success_interval(0, 10)[0] == 0.0 < success_interval(0, 10)[1] < 0.35
+    assert success_interval(10, 10)[1] == pytest.approx(1.0) and success_interval(0, 0) == (0.0, 1.0)
+    records = [_record(i, "held_out_class", {"grounding": True, "perception": i < 3}) for i in range(3)]
+    records.append(_record(3, "held_out_class", dict.fromkeys(("grounding", "perception", "planning", "action"), True)))
+    assert sum(r.success for r in records) == 1
+    assert tally(records)["held_out_class"]["success_interval"] == pytest.approx(success_interval(1, 4), abs=1e-4)
 
 
 def test_plot_tally_refuses_what_is_not_a_tally(tmp_path):

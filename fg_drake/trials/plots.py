@@ -12,6 +12,7 @@ import numpy as np
 
 from fg_drake.errors import FgDrakeError
 from fg_drake.trials.records import STAGES
+from fg_drake.trials.tally import success_interval
 
 SUCCESS = "success"
 
@@ -25,7 +26,7 @@ def _stages(summary_settings: dict) -> list[str]:
 def plot_tally(summary_settings: dict, out_png: Path | str, title: str = "") -> Path:
     """Grouped bars, one group per stage (and success), one bar per setting: the fraction of the setting's
     trials that passed, labelled "passes/trials"; a stage a setting does not have (no grounding in a task-agnostic
-    run) gets no bar. ``summary_settings`` is ``tally(records)`` (summary.json's
+    run) gets no bar; the success bar carries its 95 % Wilson interval. ``summary_settings`` is ``tally(records)`` (summary.json's
     "settings")."""
     import matplotlib
 
@@ -53,7 +54,13 @@ def plot_tally(summary_settings: dict, out_png: Path | str, title: str = "") -> 
         offset = (k - (len(settings) - 1) / 2) * width
         bars = ax.bar(x[shown] + offset, [passes[groups[i]] / n for i in shown], width,
                       label=f"{setting} ({entry['trials']} trials)", color=colors(k % 10))
-        ax.bar_label(bars, [f"{passes[groups[i]]}/{entry['trials']}" for i in shown], fontsize=7, padding=1)
+        labels = [f"{passes[groups[i]]}/{entry['trials']}" for i in shown]
+        ax.bar_label(bars, labels[:-1] + [""], fontsize=7, padding=1)  # success: labelled above its interval
+        low, high = success_interval(passes[SUCCESS], int(entry["trials"]))
+        rate = passes[SUCCESS] / n
+        ax.errorbar(x[-1] + offset, rate, yerr=[[rate - low], [high - rate]], color="black", capsize=2, lw=0.8)
+        ax.annotate(labels[-1], (x[-1] + offset, high), xytext=(0, 2), textcoords="offset points", ha="center",
+                    va="bottom", fontsize=7)
     ax.set_xticks(x, [g.capitalize() for g in groups])
     ax.set_ylim(0.0, 1.12)
     ax.set_ylabel("fraction of trials passed")

@@ -8,17 +8,29 @@ from collections import Counter
 from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
+from scipy.stats import binomtest
 
 from fg_drake.trials.records import ENDED_AFTER, STAGES, TrialRecord, failure_mode
 
 FEASIBILITY_KEYS = ("feasible", "feasible_success", "not_found", "not_found_success")
+CONFIDENCE = 0.95  # of the success rate's Wilson interval
 LOG_WIDTH = 132  # characters: a table written to a log file keeps "setting/method" names and cells on one line
+
+
+def success_interval(successes: int, trials: int) -> tuple[float, float]:
+    """The success rate's ``CONFIDENCE`` Wilson score interval: at 100 trials a rate of 0.6 spans about 0.50 to
+    0.69, so a difference of a few trials between two runs is within it (compare paired runs with
+    ``fg-drake compare``, whose McNemar test uses the pairing)."""
+    if trials < 1:
+        return 0.0, 1.0
+    interval = binomtest(successes, trials).proportion_ci(CONFIDENCE, method="wilson")
+    return float(interval.low), float(interval.high)
 
 
 def tally(records: list[TrialRecord]) -> dict:
     """Counts per setting: trials, passes per stage (a stage a trial never reached counts as not passed),
-    successes, failure reasons by stage, how many successes ended early at a stage they were told to end after
-    (``ended_after``), and (where the trials searched for one) in how many a task-compatible grasp exists by
+    successes with the success rate's Wilson interval, failure reasons by stage, how many successes ended early
+    at a stage they were told to end after (``ended_after``), and (where the trials searched for one) in how many a task-compatible grasp exists by
     ground truth, with the successes among those and among the rest."""
     settings: dict[str, dict] = {}
     for record in records:
@@ -51,6 +63,7 @@ def tally(records: list[TrialRecord]) -> dict:
             "stages": {s: entry["passed"][s] for s in stages_seen},
             "success": entry["success"],
             "success_rate": entry["success"] / n if n else 0.0,
+            "success_interval": [round(bound, 4) for bound in success_interval(entry["success"], n)],
             "mean_wall_seconds": entry["wall_seconds"] / n if n else 0.0,
             "failures": dict(entry["failures"].most_common()),
         }
@@ -67,18 +80,21 @@ def wide_console() -> Console:
 
 
 def print_tally(summary: dict, title: str, console: Console | None = None) -> None:
-    """One row per setting, one column per stage: passes / trials (percent)."""
+    """One row per setting, one column per stage: passes / trials (percent); the success column adds its Wilson
+    interval."""
     console = console or wide_console()
     stages = [s for s in STAGES if any(s in entry["stages"] for entry in summary.values())]
     table = Table(title=title)
     table.add_column("setting", no_wrap=True)
     for stage in stages:
         table.add_column(stage.capitalize(), justify="right")
-    table.add_column("Success", justify="right")
+    table.add_column(f"Success ({100 * CONFIDENCE:.0f}% interval)", justify="right")
     for setting, entry in summary.items():
         n = entry["trials"]
         cells = [f"{entry['stages'].get(s, 0)}/{n} ({100 * entry['stages'].get(s, 0) / n:.0f}%)" for s in stages]
-        table.add_row(escape(setting), *cells, f"{entry['success']}/{n} ({100 * entry['success_rate']:.0f}%)")
+        low, high = entry["success_interval"]
+        table.add_row(escape(setting), *cells,
+                      f"{entry['success']}/{n} ({100 * entry['success_rate']:.0f}%, {100 * low:.0f}-{100 * high:.0f}%)")
     console.print(table)
     for setting, entry in summary.items():
         for stage, count in entry.get("ended_after", {}).items():
