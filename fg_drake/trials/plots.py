@@ -26,8 +26,8 @@ def _stages(summary_settings: dict) -> list[str]:
 def plot_tally(summary_settings: dict, out_png: Path | str, title: str = "") -> Path:
     """Grouped bars, one group per stage (and success), one bar per setting: the fraction of the setting's
     trials that passed, labelled "passes/trials"; a stage a setting does not have (no grounding in a task-agnostic
-    run) gets no bar; the success bar carries its 95 % Wilson interval. ``summary_settings`` is ``tally(records)`` (summary.json's
-    "settings")."""
+    run) gets no bar; the success bar carries its 95 % Wilson interval, labelled above it. ``summary_settings``
+    is ``tally(records)`` (summary.json's "settings")."""
     import matplotlib
 
     matplotlib.use("Agg")

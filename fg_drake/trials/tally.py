@@ -30,8 +30,8 @@ def success_interval(successes: int, trials: int) -> tuple[float, float]:
 def tally(records: list[TrialRecord]) -> dict:
     """Counts per setting: trials, passes per stage (a stage a trial never reached counts as not passed),
     successes with the success rate's Wilson interval, failure reasons by stage, how many successes ended early
-    at a stage they were told to end after (``ended_after``), and (where the trials searched for one) in how many a task-compatible grasp exists by
-    ground truth, with the successes among those and among the rest."""
+    at a stage they were told to end after (``ended_after``), and (where the trials searched for one) in how
+    many a task-compatible grasp exists by ground truth, with the successes among those and among the rest."""
     settings: dict[str, dict] = {}
     for record in records:
         entry = settings.setdefault(
