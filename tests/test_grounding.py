@@ -56,8 +56,8 @@ def test_contrast_finds_a_half_hidden_object_that_another_class_explains_less_we
     """Most of a hair spray lying down is hidden: what is left is about as far from a hair spray's prototypes as a
     saltshaker is, but a saltshaker is far closer to its own class's. The distance alone takes the saltshaker.
 
-    The hidden part is cut along the spray's own long axis: its five resting poses are equally likely, so which
-    way it lies along the table depends on the machine's rounding."""
+    The hidden part is cut along the spray's own long axis: its five resting poses are equally likely, and the
+    test should not hang on which of them the tie order puts where (fg_drake.objects.stable_poses)."""
     spray = seen_from_above("hair spray", 9, (0.5, 0.0))
     xy = spray.points[:, :2] - spray.points[:, :2].mean(axis=0)
     along = xy @ np.linalg.svd(xy, full_matrices=False)[2][0]
