@@ -16,8 +16,10 @@ from learning_doubles import (
     tiny_config,
     write_synthetic_dataset,
 )
+from scipy.spatial.transform import Rotation
 
 from fg_drake.errors import FgDrakeError
+from fg_drake.grasping.gripper import control_points
 from fg_drake.learning.checkpoint import load_checkpoint
 from fg_drake.learning.dataset_format import read_index, read_shard, write_index, write_shard
 from fg_drake.learning.evaluate import (
@@ -30,7 +32,7 @@ from fg_drake.learning.evaluate import (
     run_dir,
 )
 from fg_drake.learning.metrics import pair_metrics
-from fg_drake.learning.samples import AugmentConfig, ShardStore, augment, evaluation_specs
+from fg_drake.learning.samples import AugmentConfig, ShardStore, augment, evaluation_specs, mirrored
 from fg_drake.learning.splits import Split, check_split, items, load_split, make_splits
 from fg_drake.learning.text_features import TextFeatures
 from fg_drake.learning.train import (
@@ -410,12 +412,48 @@ def test_colour_shuffle_changes_which_colours_not_where_they_change_nor_the_geom
     assert len(seen) > 1 and (plain[:, 3:] == points[:, 3:]).all()
 
 
+def test_a_mirrored_grasp_is_a_rotation_whose_gripper_is_the_reflected_gripper():
+    rng = np.random.default_rng(3)
+    points = np.concatenate([rng.normal(0, 0.05, (50, 3)), rng.uniform(0, 1, (50, 3))], axis=1)
+    X_OG = np.tile(np.eye(4), (4, 1, 1))
+    X_OG[:, :3, :3] = Rotation.random(4, random_state=rng).as_matrix()
+    X_OG[:, :3, 3] = rng.normal(0, 0.05, (4, 3))
+    centre = np.array([0.01, -0.02, 0.03])
+    flipped, X = mirrored(points, X_OG, centre)
+    np.testing.assert_allclose(np.linalg.det(X[:, :3, :3]), 1.0)
+    reflect = np.array([-1.0, 1.0, 1.0])
+    for before, after in zip(X_OG, X):  # the same six control points, the two fingers' swapped
+        gripper = (control_points() @ before[:3, :3].T + before[:3, 3] - centre) * reflect + centre
+        seen = control_points() @ after[:3, :3].T + after[:3, 3]
+        np.testing.assert_allclose(np.sort(seen, axis=0), np.sort(gripper, axis=0), atol=1e-12)
+    np.testing.assert_allclose(flipped[:, 0], 2 * centre[0] - points[:, 0])
+    np.testing.assert_allclose(flipped[:, 1:], points[:, 1:], atol=1e-12)
+    back, X_back = mirrored(flipped, X, centre)
+    np.testing.assert_allclose(back, points, atol=1e-12)
+    np.testing.assert_allclose(X_back, X_OG, atol=1e-12)
+    # drawn last: a recipe without it keeps its draws, and with it every item is the reflection of those
+    kept, X_kept = augment(points.astype(np.float32), X_OG, AugmentConfig(max_dropout=0.0), np.random.default_rng(5))
+    always, X_always = augment(points.astype(np.float32), X_OG, AugmentConfig(max_dropout=0.0, mirror=1.0),
+                               np.random.default_rng(5))
+    assert not np.allclose(always[:, 0], kept[:, 0])
+    np.testing.assert_allclose(always[:, 1:], kept[:, 1:], atol=1e-6)
+    np.testing.assert_allclose(X_always[:, :3, 2] * reflect, X_kept[:, :3, 2], atol=1e-9)  # approach reflected
+
+
 def test_colour_shuffle_without_point_colours_is_refused(dataset, tmp_path, capsys):
     from fg_drake.cli import main
 
     code = main(["train", "--setting", "class", "--fold", "0", "--colour-shuffle", "--dataset", str(dataset),
                  "--out", str(tmp_path)])
     assert code == 2 and "--colour-shuffle" in capsys.readouterr().err and not any(tmp_path.iterdir())
+
+
+def test_a_mirror_chance_outside_0_to_1_is_refused(dataset, tmp_path, capsys):
+    from fg_drake.cli import main
+
+    code = main(["train", "--setting", "class", "--fold", "0", "--mirror", "1.5", "--dataset", str(dataset),
+                 "--out", str(tmp_path)])
+    assert code == 2 and "--mirror 1.5" in capsys.readouterr().err and not any(tmp_path.iterdir())
 
 
 def test_corrupt_or_missing_checkpoint_is_named(dataset, features, tmp_path):

@@ -105,6 +105,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     train.add_argument("--colour-shuffle", action="store_true",
                        help="with --point-colour: each item's colour channels in a random order and its brightness "
                             "scaled, so that only where colours change is learnt (the run label gets it)")
+    train.add_argument("--mirror", type=float, default=0.0,
+                       help="chance per item of reflecting cloud and grasps (augmentation; default 0)")
     train.add_argument("--batch-size", type=int, default=None)
     train.add_argument("--lr", type=float, default=None, help="Adam learning rate (default 1e-4, the paper's)")
     train.add_argument("--item", choices=("grasp", "pair"), default="grasp",
@@ -189,6 +191,10 @@ def _train(args: argparse.Namespace) -> int:
         if not args.point_colour:
             raise FgDrakeError("--colour-shuffle shuffles the point colours: it needs --point-colour")
         variants.append("shuffle")
+    if not 0.0 <= args.mirror <= 1.0:
+        raise FgDrakeError(f"--mirror {args.mirror:g} is a chance: it must lie in [0, 1]")
+    if args.mirror:
+        variants.append(f"mirror{args.mirror:g}")
     if args.rank_weight:
         variants.append(f"rank{args.rank_weight:g}")
     if args.labels != "positive":
@@ -208,8 +214,9 @@ def _train(args: argparse.Namespace) -> int:
         train_config = replace(train_config, batch_size=args.batch_size)
     if args.lr is not None:
         train_config = replace(train_config, lr=args.lr)
-    if args.colour_shuffle:
-        train_config = replace(train_config, augment=replace(train_config.augment, colour_shuffle=True))
+    if args.colour_shuffle or args.mirror:
+        train_config = replace(train_config, augment=replace(train_config.augment, colour_shuffle=args.colour_shuffle,
+                                                             mirror=args.mirror))
     label = "+".join([args.method, *([] if args.config == "fast" else [args.config]), *variants])
     features, knowledge, instruction, images = _encoder_setup(args, args.out / ".text_cache")
     trainer = Trainer(args.method, label, args.setting, args.fold, args.dataset,

@@ -54,7 +54,10 @@ class AugmentConfig:
     normalised cloud). ``partial_prob``: chance of training on the single-view cloud of the drawn view
     instead of the fused cloud, closer to what the robot's camera gives. ``colour_shuffle`` (for a model that
     reads point colours): what is left of the colours is where they change, not which colour a part is, so
-    that a model cannot learn a class's palette in place of its parts.
+    that a model cannot learn a class's palette in place of its parts. ``mirror``: chance of reflecting cloud
+    and grasps through a plane, so that a model sees each object's mirror image too (a left-handed pair of
+    scissors, a pitcher with its spout on the other side); the 2F-85 is symmetric about its y-z plane, so a
+    mirrored grasp is the real grasp with x_G turned round.
     """
 
     scale: tuple[float, float] = (0.8, 1.25)
@@ -64,6 +67,7 @@ class AugmentConfig:
     max_dropout: float = 0.875
     partial_prob: float = 0.3
     colour_shuffle: bool = False  # point colours: channels in a random order, brightness x U(0.7, 1.3) per item
+    mirror: float = 0.0  # chance per item of the reflection; drawn last, so 0 keeps older recipes' draws
 
 
 @dataclass
@@ -133,7 +137,21 @@ def augment(points: np.ndarray, X_OG: np.ndarray, config: AugmentConfig, rng: np
     points[dropped] = points[0]  # PointNet++-style dropout keeps the count fixed
     if config.colour_shuffle and points.shape[1] > 3:
         points[:, 3:6] = np.clip(points[:, 3:6][:, rng.permutation(3)] * rng.uniform(0.7, 1.3), 0.0, 1.0)
+    if config.mirror and rng.random() < config.mirror:
+        points, X = mirrored(points, X, centre + t)
     return points.astype(np.float32), X
+
+
+def mirrored(points: np.ndarray, X_OG: np.ndarray, centre: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Cloud and grasps reflected through the plane x = centre[0]. A reflected grasp frame is left-handed;
+    turning x_G round makes it a rotation again, and the gripper, symmetric about its y-z plane, is the same."""
+    flip = np.array([-1.0, 1.0, 1.0])
+    points = points.copy()
+    points[:, :3] = (points[:, :3] - centre) * flip + centre
+    X = X_OG.copy()
+    X[..., :3, 3] = (X_OG[..., :3, 3] - centre) * flip + centre
+    X[..., :3, :3] = flip[:, None] * X_OG[..., :3, :3] * flip
+    return points, X
 
 
 def with_colours(points: np.ndarray, colours: np.ndarray | None, where: str) -> np.ndarray:
