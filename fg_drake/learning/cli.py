@@ -214,9 +214,8 @@ def _train(args: argparse.Namespace) -> int:
         train_config = replace(train_config, batch_size=args.batch_size)
     if args.lr is not None:
         train_config = replace(train_config, lr=args.lr)
-    if args.colour_shuffle or args.mirror:
-        train_config = replace(train_config, augment=replace(train_config.augment, colour_shuffle=args.colour_shuffle,
-                                                             mirror=args.mirror))
+    train_config = replace(train_config, augment=replace(train_config.augment, colour_shuffle=args.colour_shuffle,
+                                                         mirror=args.mirror))
     label = "+".join([args.method, *([] if args.config == "fast" else [args.config]), *variants])
     features, knowledge, instruction, images = _encoder_setup(args, args.out / ".text_cache")
     trainer = Trainer(args.method, label, args.setting, args.fold, args.dataset,
